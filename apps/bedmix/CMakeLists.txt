@@ -6,6 +6,7 @@ add_executable(bedmix
   cmd_mix.cpp
   cmd_fit.cpp
   cmd_run.cpp
+  continue_run.cpp
   cmd_study.cpp
   cmd_report.cpp
   study.cpp

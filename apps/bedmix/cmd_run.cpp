@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "continue_run.hpp"
 #include "config/case_file.hpp"
 #include "core/error.hpp"
 #include "io/results.hpp"
@@ -89,11 +90,14 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
   if (!args.resume.empty()) {
     out_dir = args.resume;
     case_path = out_dir / "case.toml";
-    if (!args.case_file.empty() || !args.sets.empty() || !args.out.empty())
-      throw Error("--resume continues the case as it was run; it takes no CASE, --set or --out", "--resume",
-                  "run `bedmix run --resume DIR` alone");
+    if (!args.case_file.empty() || !args.out.empty())
+      throw Error("--resume continues the case in its folder; it takes no CASE or --out", "--resume",
+                  "run `bedmix run --resume DIR` alone, or with --set time.end=T to run it longer");
     if (!fs::exists(case_path))
       throw Error("the folder holds no case.toml", out_dir.string(), "give the results folder of an earlier run");
+    if (!fs::exists(out_dir / "checkpoint" / "state.bin"))
+      throw Error("the folder holds no checkpoint to continue from", (out_dir / "checkpoint" / "state.bin").string(),
+                  "give the results folder of a run that was stopped or has finished");
   } else {
     case_path = args.case_file.empty() ? fs::path("paper_tfm") : fs::path(args.case_file);
     out_dir = args.out.empty() ? fs::path("results") / case_path.stem() : fs::path(args.out);
@@ -112,7 +116,16 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
       std::fflush(stdout);
     }
   }
-  for (const auto& s : args.sets) file.set(s);
+  if (!args.resume.empty() && !args.sets.empty()) {
+    // A finished (or stopped) run continued to a later end: its checkpoint is the starting point.
+    const double old_end = continue_to_later_end(file, args.sets, case_path.string());
+    rewrite_case_file(file, out_dir);
+    if (!quiet)
+      fmt::print("bedmix run: continuing the run in {}/ from its checkpoint, time.end {:.6g} s -> {} s\n", out_dir.string(),
+                 old_end, file.root().table("time").number("end"));
+  } else {
+    for (const auto& s : args.sets) file.set(s);
+  }
 
   static constexpr std::array<std::string_view, 3> models{"dem", "dpm", "tfm"};
   const std::string model = file.root().choice("model", "dem", models);
@@ -166,7 +179,8 @@ void add_run_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--out", args->out, "Output folder [default: results/<case name>]");
   cmd->add_option("--set", args->sets, "Override a key: --set time.end=0.5 (repeatable)")
       ->allow_extra_args(false);  // one key per --set, so CASE may follow
-  cmd->add_option("--resume", args->resume, "Continue the stopped run in this folder, bit for bit (same threads)");
+  cmd->add_option("--resume", args->resume, "Continue the stopped run in this folder, bit for bit (same threads); with "
+                  "--set time.end=T a finished run goes on to T");
   cmd->add_flag("-q,--quiet", args->quiet, "Only the summary and errors");
   cmd->callback([args, &global] { run_case(*args, global); });
 }

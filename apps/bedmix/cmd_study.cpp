@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "continue_run.hpp"
 #include "config/case_file.hpp"
 #include "core/error.hpp"
 #include "core/strings.hpp"
@@ -66,6 +67,7 @@ struct CaseRun {
   pid_t pid = -1;
   enum class Phase { waiting, run, mix, finished } phase = Phase::waiting;
   bool resumed = false;
+  bool continue_to_end = false;  ///< the folder's run goes on to a later time.end (`run --resume --set time.end`)
   std::chrono::steady_clock::time_point started;
   double last_fraction = 0.0;
   double first_fraction = -1.0;  ///< at the first reading of this child (a resumed case starts > 0)
@@ -234,6 +236,7 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
 
   // Every combination is read and checked before anything runs: a misspelt key fails here.
   std::vector<double> end_times;
+  std::vector<bool> run_longer;  // a folder's run of this very case, to be continued to a later time.end
   std::set<std::string> names;
   for (const auto& values : combinations(study.vary)) {
     StudyCase c;
@@ -241,6 +244,7 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
     c.name = case_folder_name(study.vary, values);
     for (int k = 2; !names.insert(c.name).second; ++k) c.name = case_folder_name(study.vary, values) + "-" + std::to_string(k);
     double end = 0.0;
+    bool longer = false;
     try {
       config::CaseFile file = load_combination(case_file, study.sets, study.vary, values);
       c.model = check_combination(file, end);
@@ -250,14 +254,21 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
         std::ifstream in(as_run, std::ios::binary);
         const std::string previous((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         const std::string expected = load_combination(case_file, study.sets, study.vary, values).to_toml();
-        if (previous != expected)
-          throw Error("the folder holds a run of a different case (its case.toml differs from this combination)",
+        const RunRelation relation = compare_with_run(expected, previous);
+        const bool has_checkpoint = fs::exists(dir / c.name / "checkpoint" / "state.bin");
+        if (relation == RunRelation::different || (relation == RunRelation::longer && !has_checkpoint))
+          throw Error(relation == RunRelation::longer
+                          ? "the folder holds a shorter run of this case but no checkpoint to continue it from"
+                          : "the folder holds a run of a different case (its case.toml differs from this "
+                            "combination in more than a later time.end)",
                       (dir / c.name).string(), "use another --out, or delete the folder to run it again");
+        longer = relation == RunRelation::longer;  // the same case with a later end: it goes on from its checkpoint
       }
     } catch (const Error& e) {
       throw e.with_context("study case " + c.name);
     }
     end_times.push_back(end);
+    run_longer.push_back(longer);
     study.cases.push_back(std::move(c));
   }
 
@@ -272,7 +283,12 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
     runs[i].c = &study.cases[i];
     runs[i].dir = dir / study.cases[i].name;
     runs[i].end_time = end_times[i];
-    if (fs::exists(runs[i].dir / study_done_marker)) {
+    runs[i].continue_to_end = run_longer[i];
+    if (runs[i].continue_to_end) {
+      fs::remove(runs[i].dir / study_done_marker);
+      runs[i].c->status = "pending";
+      runs[i].c->note = fmt::format("continues from its checkpoint to time.end = {:.6g} s", end_times[i]);
+    } else if (fs::exists(runs[i].dir / study_done_marker)) {
       runs[i].phase = CaseRun::Phase::finished;
       runs[i].c->status = "done";
       runs[i].c->note = "finished earlier";
@@ -297,6 +313,7 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
     std::vector<std::string> cmd{self.string(), "-q", "run"};
     if (resume) {
       cmd.insert(cmd.end(), {"--resume", r.dir.string()});
+      if (r.continue_to_end) cmd.insert(cmd.end(), {"--set", fmt::format("time.end={}", r.end_time)});
     } else {
       fs::remove_all(r.dir);  // a stale partial run
       fs::create_directories(r.dir);

@@ -101,7 +101,8 @@ RunResult run_dem_case(config::CaseFile& file, const RunOptions& options) {
     output_due(step);
     const bool stop = (options.stop_requested && options.stop_requested->load()) ||
                       (options.stop_after_steps >= 0 && step - first_step >= options.stop_after_steps);
-    if (step % checkpoint_steps == 0 || stop) write_checkpoint(out_dir, frames, [&](std::ostream& out) { solver.save_state(out); });
+    if (step % checkpoint_steps == 0 || stop || step == total_steps)  // the last one: to continue to a later end
+      write_checkpoint(out_dir, frames, [&](std::ostream& out) { solver.save_state(out); });
     if (stop) break;
     if (options.progress && std::chrono::steady_clock::now() - last_report > std::chrono::milliseconds(250)) {
       last_report = std::chrono::steady_clock::now();

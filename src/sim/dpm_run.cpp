@@ -322,7 +322,7 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
              << std::flush;
     if (step % frame_steps == 0 || step == total) output_frame();
     const bool stop = stop_asked() || (options.stop_after_steps >= 0 && step - first_step >= options.stop_after_steps);
-    if (step % checkpoint_steps == 0 || stop)
+    if (step % checkpoint_steps == 0 || stop || step == total)  // the last one: to continue to a later end
       write_checkpoint(out_dir, frames, [&](std::ostream& out) { solver.save_state(out); });
     if (stop) break;
     if (report_due())

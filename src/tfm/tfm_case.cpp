@@ -129,10 +129,12 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
     loop.tracer_time = state.time;
     loop.since_tracers = 0;
   }
+  double checkpoint_time = -1.0;  // simulated time of the last checkpoint written, s
   const auto checkpoint = [&] {
     if (!control.checkpoint) return;
     loop.step_control = solver.step_control();
     control.checkpoint(loop);
+    checkpoint_time = state.time;
   };
   while (state.time < tc.end_time * (1.0 - 1e-12)) {
     const TwoFluidStepReport r = solver.step(state);
@@ -170,6 +172,8 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
       break;
     }
   }
+  // A finished run ends with a checkpoint too, so that it can be continued to a later end time.
+  if (result.completed && checkpoint_time != state.time) checkpoint();
   result.steps = loop.steps;
   result.outer_iterations = loop.outer_iterations;
   result.retries = loop.retries;

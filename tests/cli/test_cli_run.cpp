@@ -204,6 +204,52 @@ TEST(CliRun, TwoFluidInterruptLeavesACheckpointAndResumeMatchesAStraightRun) {
   EXPECT_EQ(run_to_end("run --resume " + out), 2);
 }
 
+TEST(CliRun, AFinishedTwoFluidRunContinuesToALaterEndAsAStraightRunWould) {
+  test::TempDir dir("cli-continue-tfm");
+  const auto file = dir.write("tfm.toml", tfm_case_text);
+  ASSERT_EQ(run_to_end("run " + file.string() + " --out " + (dir / "straight").string() + " --set time.end=0.02"), 0);
+  const std::string out = (dir / "part").string();
+  ASSERT_EQ(run_to_end("run " + file.string() + " --out " + out + " --set time.end=0.01"), 0);
+  ASSERT_TRUE(std::filesystem::exists(dir / "part/mixing_times.csv"));
+  // Only a later time.end is taken; the rest of the case stays as it was run.
+  EXPECT_EQ(run_to_end("run --resume " + out + " --set gas.pressure=4e5"), 2);
+  EXPECT_EQ(run_to_end("run --resume " + out + " --set time.end=0.005"), 2);
+  EXPECT_EQ(run_to_end("run --resume " + out + " --set time.end=0.01"), 2);
+  ASSERT_EQ(run_to_end("run --resume " + out + " --set time.end=0.02"), 0);
+  for (const char* f : {"case.toml", "timeseries.csv", "mixing.csv", "mixing_times.csv", "fields.pvd",
+                        "dump/tracers_000010.lammpstrj", "dump/tracers_000020.lammpstrj", "vtk/fields_000020.vtr"})
+    EXPECT_EQ(slurp(dir / "straight" / f), slurp(dir / "part" / f)) << f;
+}
+
+TEST(CliRun, AFinishedDemRunContinuesOnItsFrameGridOnly) {
+  test::TempDir dir("cli-continue-dem");
+  const auto file = dir.write("case.toml", case_text);
+  ASSERT_EQ(run_to_end("run " + file.string() + " --out " + (dir / "straight").string() + " --set time.end=0.1"), 0);
+  const std::string out = (dir / "part").string();
+  ASSERT_EQ(run_to_end("run " + file.string() + " --out " + out + " --set time.end=0.05"), 0);
+  ASSERT_EQ(run_to_end("run --resume " + out + " --set time.end=0.1"), 0);
+  for (int f = 0; f <= 4; ++f) {
+    const std::string name = "dump/particles_00000" + std::to_string(f) + ".lammpstrj";
+    EXPECT_EQ(slurp(dir / "straight" / name), slurp(dir / "part" / name)) << name;
+  }
+  // the log rows the same but for their last column, the wall time
+  const auto without_wall_time = [](const std::string& text) {
+    std::string rows;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) rows += line.substr(0, line.rfind(',')) + "\n";
+    return rows;
+  };
+  EXPECT_EQ(without_wall_time(slurp(dir / "straight/log.csv")), without_wall_time(slurp(dir / "part/log.csv")));
+  // An end between two frames, or a frame interval that follows time.end, cannot be continued.
+  ASSERT_EQ(run_to_end("run " + file.string() + " --out " + (dir / "odd").string() + " --set time.end=0.03"), 0);
+  EXPECT_EQ(run_to_end("run --resume " + (dir / "odd").string() + " --set time.end=0.1"), 2);
+  std::string no_every = case_text;
+  no_every.erase(no_every.find("every = 0.025\n"), std::string("every = 0.025\n").size());
+  const auto file2 = dir.write("no_every.toml", no_every);
+  ASSERT_EQ(run_to_end("run " + file2.string() + " --out " + (dir / "default").string() + " --set time.end=0.01"), 0);
+  EXPECT_EQ(run_to_end("run --resume " + (dir / "default").string() + " --set time.end=0.02"), 2);
+}
+
 TEST(CliRun, NoCaseRunsTheBuiltInPaperBed) {
   test::TempDir dir("cli-run-default");
   const auto out = dir / "out";

@@ -192,5 +192,31 @@ TEST(CliStudy, AnInterruptedTwoFluidCaseContinuesFromItsCheckpoint) {
   for (std::size_t k = 2; k < 5; ++k) EXPECT_FALSE(f[k].empty()) << bed[1];
 }
 
+TEST(CliStudy, ALongerTimeEndContinuesTheFinishedCasesFromTheirCheckpoints) {
+  test::TempDir dir("cli-study-longer");
+  const auto file = dir.write("tfm.toml", test::tiny_tfm_case);
+  const auto out = dir / "study";
+  ASSERT_EQ(bedmix("study " + file.string() + " --vary gas.pressure=2e5 --set time.end=0.01 --out " + out.string()), 0);
+  const fs::path case_dir = out / "gas.pressure=2e5";
+  ASSERT_TRUE(fs::exists(case_dir / "study_done"));
+  // Another key changed: a different case, refused before anything runs.
+  EXPECT_EQ(bedmix("study " + file.string() + " --vary gas.pressure=2e5 --set time.end=0.02 --set tracers.count=300 --out " +
+                   out.string()),
+            2);
+  // Only time.end later: the case goes on from where it ended, and ends as a straight run would.
+  ASSERT_EQ(bedmix("study " + file.string() + " --vary gas.pressure=2e5 --set time.end=0.02 --out " + out.string()), 0);
+  EXPECT_EQ(manifest(out)["cases"][0]["status"], "done");
+  EXPECT_NE(slurp(case_dir / "log.txt").find("resumed from checkpoint"), std::string::npos);
+  ASSERT_EQ(bedmix("run " + file.string() + " --set time.end=0.02 --set gas.pressure=2e5 --out " + (dir / "straight").string()), 0);
+  for (const char* f : {"case.toml", "timeseries.csv", "mixing.csv", "mixing_times.csv"})
+    EXPECT_EQ(slurp(case_dir / f), slurp(dir / "straight" / f)) << f;
+  // Rerun with the same (differently spelt) end: nothing to do, the case stays finished.
+  const std::string before = slurp(case_dir / "log.txt");
+  ASSERT_EQ(bedmix("study " + file.string() + " --vary gas.pressure=2e5 --set time.end=2e-2 --out " + out.string()), 0);
+  EXPECT_EQ(slurp(case_dir / "log.txt"), before);
+  // An earlier end is a different case.
+  EXPECT_EQ(bedmix("study " + file.string() + " --vary gas.pressure=2e5 --set time.end=0.01 --out " + out.string()), 2);
+}
+
 }  // namespace
 }  // namespace bedmix
