@@ -53,6 +53,11 @@ TfmCase read_tfm_case(const config::Table& root) {
 
   const config::Table walls = root.table("walls");
   s.wall = lookup(wall_slips, walls.string("slip", "no_slip"), "wall condition", walls.where("slip"));
+  for (const char* key : {"specularity", "wall_restitution"})
+    if (walls.has(key) && s.wall != WallSlip::johnson_jackson)
+      walls.fail(key, "is a parameter of the Johnson-Jackson wall only", "set walls.slip = \"johnson_jackson\" or remove the key");
+  s.johnson_jackson.specularity = walls.number("specularity", s.johnson_jackson.specularity, Range::closed(0.0, 1.0));
+  s.johnson_jackson.wall_restitution = walls.number("wall_restitution", s.johnson_jackson.wall_restitution, Range::closed(0.0, 1.0));
 
   // gas and drag
   const fluid::GasProperties gas = gas_case.gas.properties();

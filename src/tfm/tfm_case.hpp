@@ -15,7 +15,8 @@
 //   [kinetic_theory] preset = "ma_ahmadi_gidaspow", radial_distribution = (the preset's),
 //             granular_temperature = "transport" | "algebraic", initial_temperature = 1e-4 m2/s2,
 //             max_solids_viscosity = 100 Pa s
-//   [walls]   slip = "no_slip" | "free_slip"
+//   [walls]   slip = "no_slip" | "free_slip" | "johnson_jackson" (solids partial slip, gas no slip);
+//             specularity = 0.1, wall_restitution = 0.2 (Johnson-Jackson only; tfm::JohnsonJacksonWall)
 //   [numerics] max_outer_iterations = 30, outer_tolerance = 1e-5, fraction_scheme = "upwind" |
 //             "van_leer" | "superbee" | "minmod" (face values of eps in the continuity fluxes)
 //   [tracers] count = (particles the static bed holds, tfm::particles_in_bed), seed = 1,

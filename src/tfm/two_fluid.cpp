@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <utility>
 
@@ -50,6 +51,28 @@ double limited_face_value(FractionScheme scheme, double far, double upwind, doub
   return upwind + 0.5 * flux_limiter(scheme, (upwind - far) / local) * local;
 }
 
+double johnson_jackson_slip_coefficient(const JohnsonJacksonWall& wall, const closures::GranularMaterial& solids,
+                                        double solids_fraction, double g0, double granular_temperature) {
+  // Johnson & Jackson (1987); MFiX / OpenFOAM JohnsonJacksonParticleSlip form (two_fluid.hpp)
+  return std::numbers::pi * std::sqrt(3.0) * wall.specularity * solids.particle_density * std::max(solids_fraction, 0.0) * g0 *
+         std::sqrt(std::max(granular_temperature, 0.0)) / (6.0 * solids.max_packing);
+}
+
+double johnson_jackson_dissipation_coefficient(const JohnsonJacksonWall& wall, const closures::GranularMaterial& solids,
+                                               double solids_fraction, double g0) {
+  // Johnson & Jackson (1987); OpenFOAM JohnsonJacksonParticleTheta form (two_fluid.hpp)
+  const double ew = wall.wall_restitution;
+  return std::sqrt(3.0) * std::numbers::pi * (1.0 - ew * ew) * solids.particle_density * std::max(solids_fraction, 0.0) * g0 /
+         (4.0 * solids.max_packing);
+}
+
+double johnson_jackson_wall_ratio(double slip_coefficient, double viscosity, double spacing) {
+  // mu (u_in - u_w) / (h/2) = k u_w  =>  u_w = u_in (2 mu/h) / (2 mu/h + k)
+  if (!(slip_coefficient > 0.0)) return 1.0;
+  const double w = 2.0 * std::max(viscosity, 0.0) / spacing;
+  return w / (w + slip_coefficient);
+}
+
 void TwoFluidSettings::validate(std::string_view where) const {
   const std::string at(where);
   auto fail = [&](const std::string& what, const std::string& hint) {
@@ -71,6 +94,10 @@ void TwoFluidSettings::validate(std::string_view where) const {
   if (max_outer_iterations < 1) fail("max_outer_iterations must be >= 1", "30 is the default");
   if (!(outer_tolerance > 0.0)) fail("outer_tolerance must be > 0", "1e-7 is the default");
   if (successes_before_growth < 1) fail("successes_before_growth must be >= 1", "20 is the default");
+  if (!(johnson_jackson.specularity >= 0.0) || !finite(johnson_jackson.specularity))
+    fail("Johnson-Jackson specularity must be >= 0", "walls.specularity is in [0, 1]: 0 free slip, 1 the most wall friction");
+  if (!(johnson_jackson.wall_restitution >= 0.0 && johnson_jackson.wall_restitution <= 1.0))
+    fail("Johnson-Jackson wall restitution must be in [0, 1]", "walls.wall_restitution: 1 for a wall that dissipates nothing");
 }
 
 struct TwoFluidSolver::Impl {
@@ -284,7 +311,34 @@ struct TwoFluidSolver::Impl {
   double ghost_factor(int b, int side, bool gas) const {
     if (b == 2 && side == 1) return 1.0;  // outlet: zero gradient (the solids barely reach it)
     if (b == 2 && side == 0 && gas) return -1.0;  // distributor: no tangential gas velocity
-    return s.wall == WallSlip::no_slip ? -1.0 : 1.0;
+    return s.wall == WallSlip::free_slip ? 1.0 : -1.0;  // Johnson-Jackson: the gas has no slip
+  }
+  bool outlet_side(int b, int side) const { return b == 2 && side == 1; }
+
+  // Johnson-Jackson k at face f normal to a (the mean of its two cells).
+  double johnson_jackson_k_at_face(const TwoFluidState& st, int a, const Index3& f) const {
+    const Index3 l = f - fluid::unit_index(a);
+    double es = 0.0, g = 0.0, th = 0.0;
+    int used = 0;
+    for (const Index3& c : {l, f}) {
+      if (!inside(c)) continue;
+      es += st.solids_fraction[cell(c)];
+      g += g0[cell(c)];
+      th += st.granular_temperature[cell(c)];
+      ++used;
+    }
+    if (used == 0) return 0.0;
+    return johnson_jackson_slip_coefficient(s.johnson_jackson, s.solids, es / used, g / used, th / used);
+  }
+
+  // Ghost factor of the solids velocity component a at face f across the wall on side `side` of
+  // axis b (b != a), viscosity mu at the face: ghost = factor * inner. Johnson-Jackson: the Robin
+  // condition mu du/dn = -k u_wall with u_wall = r u_inner (johnson_jackson_wall_ratio), i.e. the
+  // ghost 2 r - 1 times the inner value; k from the current iterate, the velocity implicit.
+  double solids_ghost_factor(const TwoFluidState& st, int a, const Index3& f, int b, int side, double mu) const {
+    if (s.wall != WallSlip::johnson_jackson || outlet_side(b, side)) return ghost_factor(b, side, false);
+    const double r = johnson_jackson_wall_ratio(johnson_jackson_k_at_face(st, a, f), mu, h(b));
+    return 2.0 * r - 1.0;
   }
 
   // --- step 2: the momentum equations of both phases on every face, partial elimination ---
@@ -351,7 +405,7 @@ struct TwoFluidSolver::Impl {
               }
             } else if (b != a) {
               Ag += (conv_g + diff_g) * (1.0 - ghost_factor(b, side, true));
-              if (!outlet) As += (conv_s + diff_s) * (1.0 - ghost_factor(b, side, false));
+              if (!outlet) As += (conv_s + diff_s) * (1.0 - solids_ghost_factor(st, a, f, b, side, mu_s));
             } else {
               (void)conv_s;  // beyond the outlet face: zero gradient, no contribution
             }
@@ -697,7 +751,30 @@ struct TwoFluidSolver::Impl {
         for (int side = 0; side < 2; ++side) {
           const Index3 fidx = side == 0 ? c : c + fluid::unit_index(a);
           const Index3 nb = side == 0 ? c - fluid::unit_index(a) : c + fluid::unit_index(a);
-          if (!inside(nb)) continue;  // adiabatic walls (no Johnson-Jackson wall production)
+          if (!inside(nb)) {
+            // adiabatic walls, or Johnson-Jackson's wall flux q = k |u_slip|^2 - c Theta^1.5 into the
+            // cell through the wall area V/h: slip work explicit, wall dissipation implicit
+            // (c sqrt(Theta^n) Theta)
+            if (s.wall == WallSlip::johnson_jackson && !outlet_side(a, side)) {
+              const double k_wall = johnson_jackson_slip_coefficient(s.johnson_jackson, mat, es, g0[p], theta);
+              double slip2 = 0.0;
+              for (int tb : axes) {
+                if (tb == a) continue;
+                const auto sb = static_cast<std::size_t>(tb);
+                double wall_value = 0.0;
+                for (const Index3& fb : {c, c + fluid::unit_index(tb)}) {
+                  const std::size_t bi = face(tb, fb);
+                  const double r = johnson_jackson_wall_ratio(johnson_jackson_k_at_face(st, tb, fb), face_mu[sb][bi], ha);
+                  wall_value += 0.5 * r * st.solids_velocity[sb][bi];
+                }
+                slip2 += wall_value * wall_value;
+              }
+              const double cw = johnson_jackson_dissipation_coefficient(s.johnson_jackson, mat, es, g0[p]);
+              b += V / ha * k_wall * slip2;
+              diag += V / ha * cw * std::sqrt(theta);
+            }
+            continue;
+          }
           const double v = st.solids_velocity[sa][face(a, fidx)];
           const double conv = 1.5 * rho_s * es * V / ha * (side == 0 ? std::max(v, 0.0) : std::max(-v, 0.0));
           const double kap = 0.5 * (conductivity[p] + conductivity[cell(nb)]);
@@ -967,6 +1044,7 @@ StaggeredVelocityView TwoFluidSolver::solids_view(const TwoFluidState& state) co
   v.cells = m.n;
   for (int a : m.axes) v.face_velocity[static_cast<std::size_t>(a)] = state.solids_velocity[static_cast<std::size_t>(a)];
   v.solids_fraction = state.solids_fraction;
+  // Johnson-Jackson walls: the tracers see free slip (the wall value lies between the two)
   v.tangential_wall = m.s.wall == WallSlip::no_slip ? TangentialWall::no_slip : TangentialWall::free_slip;
   return v;
 }

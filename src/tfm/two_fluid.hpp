@@ -49,12 +49,36 @@
 
 namespace bedmix::tfm {
 
-/// Wall condition for the velocity components tangential to a wall (both phases).
-enum class WallSlip { no_slip, free_slip };
-inline constexpr std::array<Named<WallSlip>, 2> wall_slips{{
+/// Wall condition for the velocity components tangential to a wall: no slip or free slip for both
+/// phases, or Johnson & Jackson's (1987) partial slip for the solids (the gas then has no slip).
+enum class WallSlip { no_slip, free_slip, johnson_jackson };
+inline constexpr std::array<Named<WallSlip>, 3> wall_slips{{
     {"no_slip", WallSlip::no_slip},
     {"free_slip", WallSlip::free_slip},
+    {"johnson_jackson", WallSlip::johnson_jackson},
 }};
+
+/// Johnson & Jackson (J. Fluid Mech. 176 (1987) 67) partial-slip wall for the solids, in the form
+/// of MFiX and OpenFOAM's JohnsonJacksonParticleSlip / JohnsonJacksonParticleTheta (docs/tfm.md
+/// section 5, "Boundary conditions"):
+///   wall shear stress   tau_w = -k u_slip,   k = pi sqrt(3) phi rho_s eps_s g0 sqrt(Theta) / (6 eps_max)
+///   Theta flux into the bed   q = k |u_slip|^2 - c Theta^1.5,   c = sqrt(3) pi (1 - e_w^2) rho_s eps_s g0 / (4 eps_max)
+/// Defaults: the values of OpenFOAM's JohnsonJackson wall example (LBend tutorial, openfoam-examples
+/// v1912: specularityCoefficient 0.1, restitutionCoefficient 0.2).
+struct JohnsonJacksonWall {
+  double specularity = 0.1;       ///< phi in [0, 1]: 0 free slip, larger towards no slip
+  double wall_restitution = 0.2;  ///< e_w in [0, 1]: particle-wall restitution (1: the wall dissipates nothing)
+};
+/// k of the wall shear stress tau_w = -k u_slip, kg m-2 s-1.
+double johnson_jackson_slip_coefficient(const JohnsonJacksonWall& wall, const closures::GranularMaterial& solids,
+                                        double solids_fraction, double g0, double granular_temperature);
+/// c of the wall's collisional dissipation c Theta^1.5, kg m-3 (times m3 s-3 from Theta^1.5: W m-2).
+double johnson_jackson_dissipation_coefficient(const JohnsonJacksonWall& wall, const closures::GranularMaterial& solids,
+                                               double solids_fraction, double g0);
+/// The fraction r of the inner value a tangential velocity keeps on the wall, u_wall = r u_inner, for
+/// the inner value half a cell (h/2) from the wall: the stress mu (u_inner - u_wall)/(h/2) equals
+/// k u_wall. r = 1 free slip (k = 0), r -> 0 no slip (k -> infinity).
+double johnson_jackson_wall_ratio(double slip_coefficient, double viscosity, double spacing);
 
 enum class GranularTemperatureModel { transport, algebraic };
 inline constexpr std::array<Named<GranularTemperatureModel>, 2> granular_temperature_models{{
@@ -100,6 +124,7 @@ struct TwoFluidSettings {
   GranularTemperatureModel granular_temperature_model = GranularTemperatureModel::transport;
   double min_granular_temperature = 1.0e-10;  ///< floor of Theta, m2 s-2
   WallSlip wall = WallSlip::no_slip;
+  JohnsonJacksonWall johnson_jackson{};  ///< used when wall == johnson_jackson
   // numerics
   double time_step = 2.0e-5;       ///< the step the run aims for, s
   double min_time_step = 1.0e-8;   ///< below this a failing step is a divergence, s
