@@ -10,8 +10,9 @@
 #   SIM_TIME=0.3       simulated time of each run, s (dt is 2e-5 s: 15,000 steps)
 #   WORK=build/openfoam-comparison   where the runs are written (replaced)
 #   BEDMIX=build/release/bin/bedmix
-#   OPENFOAM_SCHEMES=upwind   first-order upwind convection in OpenFOAM too (bedmix's scheme)
-#                      instead of the tutorial's TVD schemes
+#   OPENFOAM_SCHEMES=upwind   first-order upwind for the volume fractions too (case/ has Superbee
+#                      for them and upwind for the rest, as bedmix's paper case)
+#   OPENFOAM_SCHEMES=tutorial  the v1912 fluidisedBed tutorial's schemes (vanLeer, limitedLinear 1)
 #   PARALLEL=1         run the two codes at the same time (on a shared machine this halves the
 #                      waiting; CPU time stays the figure to compare)
 #   SKIP_BEDMIX=1 / SKIP_OPENFOAM=1  reuse an earlier run in WORK (its timing file is kept)
@@ -64,8 +65,9 @@ time_run() {
 # --- bedmix: the paper case, set to the shared closures --------------------------------------
 # kinetic_theory.preset = "gidaspow": Sinclair-Jackson g0, Lun pressure/bulk viscosity/dissipation,
 # Gidaspow viscosity/conductivity; drag.model = "gidaspow_1994" (Ergun / Wen-Yu), as OpenFOAM's
-# GidaspowErgunWenYu. Everything else (Johnson-Jackson friction, e = 0.9, no-slip walls, dt) is
-# the case file's.
+# GidaspowErgunWenYu (OpenFOAM v1912 has no Beetstra drag, the case file's). Everything else
+# (fluidized start 0.49 over 0.0296 m, no frictional stress, Superbee fractions, e = 0.9,
+# no-slip walls, dt) is the case file's.
 BEDMIX_SETS=(--set kinetic_theory.preset=gidaspow --set drag.model=gidaspow_1994)
 run_bedmix() {
   rm -rf "$WORK/bedmix"
@@ -83,11 +85,15 @@ run_openfoam() {
   python3 "$HERE/initial_bed.py" "$WORK/bedmix-t0" "$WORK/openfoam"
   sed -i "s/^endTime .*/endTime         $SIM_TIME;/" "$WORK/openfoam/system/controlDict"
   if [ "${OPENFOAM_SCHEMES:-}" = upwind ]; then
-    sed -i -E 's/Gauss (vanLeer|limitedLinearV 1|limitedLinear 1);/Gauss upwind;/' "$WORK/openfoam/system/fvSchemes"
+    sed -i -E 's/Gauss SuperBee;/Gauss upwind;/' "$WORK/openfoam/system/fvSchemes"
+  elif [ "${OPENFOAM_SCHEMES:-}" = tutorial ]; then
+    sed -i -E -e 's/Gauss SuperBee;/Gauss vanLeer;/' -e '/,alpha/!s/Gauss upwind;/Gauss limitedLinear 1;/' \
+      -e 's/(U\.\*\\\)"[ ]+)Gauss limitedLinear 1;/\1Gauss limitedLinearV 1;/' "$WORK/openfoam/system/fvSchemes"
   fi
   (cd "$WORK/openfoam" && blockMesh >log.blockMesh 2>&1) || { tail -20 "$WORK/openfoam/log.blockMesh"; exit 1; }
   echo "== twoPhaseEulerFoam (bench/tfm/openfoam/case)"
-  time_run openfoam "$WORK/openfoam/log.twoPhaseEulerFoam" sh -c "cd '$WORK/openfoam' && exec twoPhaseEulerFoam"
+  # nice: the machine is shared; CPU time (the compared figure) does not depend on the priority
+  time_run openfoam "$WORK/openfoam/log.twoPhaseEulerFoam" nice -n 10 sh -c "cd '$WORK/openfoam' && exec twoPhaseEulerFoam"
 }
 
 if [ -n "${PARALLEL:-}" ]; then
