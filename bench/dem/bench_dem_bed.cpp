@@ -3,6 +3,7 @@
 //   bench_dem_bed run bed.csv STEPS                    time STEPS steps of the settled bed
 #include <chrono>
 #include <ctime>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <omp.h>
@@ -41,11 +42,20 @@ int main(int argc, char** argv) {
       const double rate = static_cast<double>(solver.particles().size()) * static_cast<double>(steps) / seconds;
       // "%CPU" as LAMMPS prints it (CPU time over wall time): on a shared machine a one-thread run
       // below 100 % was descheduled, and rate / (%CPU / 100) is the rate of a core of its own.
+      // A hash of the bits of every position, velocity and angular velocity: equal hashes mean the
+      // same trajectory bit for bit (between builds, or runs with the same number of threads).
+      std::uint64_t hash = 1469598103934665603ull;  // FNV-1a over the bytes
+      const auto& p = solver.particles();
+      for (const auto* field : {&p.x, &p.v, &p.omega}) {
+        const auto* bytes = reinterpret_cast<const unsigned char*>(field->data());
+        for (std::size_t b = 0; b < field->size() * sizeof(Vec3); ++b) hash = (hash ^ bytes[b]) * 1099511628211ull;
+      }
       std::printf("bedmix: %zu particles, %lld steps, %d threads, %.3f s, %.4g particle-steps/s, %.1f%% CPU, "
-                  "%zu contacts, %lld list builds, %.0f bytes/particle\n",
+                  "%zu contacts, %lld list builds, %.0f bytes/particle, state hash %016llx\n",
                   solver.particles().size(), steps, omp_get_max_threads(), seconds, rate,
                   100.0 * cpu_seconds / seconds, solver.contact_count(),
-                  solver.rebuild_count(), static_cast<double>(solver.bytes()) / static_cast<double>(solver.particles().size()));
+                  solver.rebuild_count(), static_cast<double>(solver.bytes()) / static_cast<double>(solver.particles().size()),
+                  static_cast<unsigned long long>(hash));
       return 0;
     }
     if (mode == "lammps-parameters") {

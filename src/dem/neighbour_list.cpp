@@ -12,7 +12,7 @@ PeriodicImage::PeriodicImage(const Box& box, const std::array<bool, 3>& periodic
   for (std::size_t a = 0; a < 3; ++a) inverse_length[a] = periodic[a] ? 1.0 / length[a] : 0.0;
 }
 
-void CellGrid::bin(std::span<const Vec3> x, const Box& box, double min_cell_size) {
+void CellGrid::bin(std::span<const Vec3> x, const Box& box, double min_cell_size, int threads) {
   const Vec3 extent = box.extent();
   const double max_cells = 2.0 * static_cast<double>(x.size()) + 64.0;
   double size = min_cell_size;
@@ -29,12 +29,14 @@ void CellGrid::bin(std::span<const Vec3> x, const Box& box, double min_cell_size
   }
   const std::size_t n_cells = cells();
   start.assign(n_cells + 1, 0);
-  std::vector<std::uint32_t> cell_index(x.size());
+  cell_index_.resize(x.size());
+  auto& cell_index = cell_index_;
+#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (threads > 1)
   for (std::size_t i = 0; i < x.size(); ++i) {
     const auto c = cell_of(x[i]);
     cell_index[i] = static_cast<std::uint32_t>(c[0] + count[0] * (c[1] + count[1] * c[2]));
-    ++start[cell_index[i] + 1];
   }
+  for (std::size_t i = 0; i < x.size(); ++i) ++start[cell_index[i] + 1];
   for (std::size_t c = 0; c < n_cells; ++c) start[c + 1] += start[c];
   particles.resize(x.size());
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
@@ -57,20 +59,30 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
   const std::size_t n = x.size();
   double r_max = 0.0;
   for (double r : radius) r_max = std::max(r_max, r);
-  grid_.bin(x, box, 2.0 * r_max + skin);
+  grid_.bin(x, box, 2.0 * r_max + skin, std::max(1, threads));
   const PeriodicImage image(box, periodic);
 
   // Rows in parallel: each thread takes a contiguous block of particles, so the list is the same
-  // whatever the number of threads.
+  // whatever the number of threads. The old rows are kept (swapped, so that no buffer is given
+  // back to the system and faulted in again at the next build) for the spring transfer.
   threads = std::max(1, threads);
-  std::vector<std::vector<std::uint32_t>> block_neighbours(static_cast<std::size_t>(threads));
-  std::vector<std::uint32_t> row_count(n, 0);
+  block_neighbours_.resize(static_cast<std::size_t>(threads));
+  row_count_.resize(n);
+  old_offsets_.swap(offsets_);
+  old_neighbours_.swap(neighbours_);
+  old_springs_.swap(springs_);
+  const std::size_t old_n = old_offsets_.size() < 2 ? 0 : old_offsets_.size() - 1;
+  // Same slots as at the last build: the spring of pair (i, j), i < j, moves from old row i to new
+  // row i, a merge of two ascending rows done by the thread that owns the row.
+  const bool merge_rows = old_to_new.empty() && old_n == n;
+  offsets_.resize(n + 1);
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t begin = n * t / static_cast<std::size_t>(threads);
     const std::size_t end = n * (t + 1) / static_cast<std::size_t>(threads);
-    auto& out = block_neighbours[t];
+    auto& out = block_neighbours_[t];
+    out.clear();
     out.reserve((end - begin) * 8);
     for (std::size_t i = begin; i < end; ++i) {
       const auto c = grid_.cell_of(x[i]);
@@ -112,29 +124,35 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
       }
       // Ascending j within a row: the order of summation does not depend on the cell layout.
       std::sort(out.begin() + static_cast<std::ptrdiff_t>(row_begin), out.end());
-      row_count[i] = static_cast<std::uint32_t>(out.size() - row_begin);
+      row_count_[i] = static_cast<std::uint32_t>(out.size() - row_begin);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      offsets_[0] = 0;
+      for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] = offsets_[i] + row_count_[i];
+      neighbours_.resize(offsets_[n]);
+      springs_.resize(offsets_[n]);
+    }  // implicit barrier
+    std::copy(out.begin(), out.end(), neighbours_.begin() + offsets_[begin]);
+    if (merge_rows) {
+      for (std::size_t i = begin; i < end; ++i) {
+        std::uint32_t q = old_offsets_[i];
+        const std::uint32_t q_end = old_offsets_[i + 1];
+        for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+          const std::uint32_t j = neighbours_[k];
+          while (q < q_end && old_neighbours_[q] < j) ++q;
+          springs_[k] = q < q_end && old_neighbours_[q] == j ? old_springs_[q] : Vec3{};
+        }
+      }
+    } else {
+      std::fill(springs_.begin() + offsets_[begin], springs_.begin() + offsets_[end], Vec3{});
     }
   }
+  if (merge_rows || old_n == 0) return;
 
-  // Keep the old rows for the spring transfer.
-  std::vector<std::uint32_t> old_offsets;
-  std::vector<std::uint32_t> old_neighbours;
-  std::vector<Vec3> old_springs;
-  old_offsets.swap(offsets_);
-  old_neighbours.swap(neighbours_);
-  old_springs.swap(springs_);
-
-  offsets_.assign(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] = offsets_[i] + row_count[i];
-  neighbours_.clear();
-  neighbours_.reserve(offsets_[n]);
-  for (auto& block : block_neighbours) neighbours_.insert(neighbours_.end(), block.begin(), block.end());
-  springs_.assign(neighbours_.size(), Vec3{});
-
-  // Carry the springs of touching pairs over: collect them under their new lower slot (a spring
+  // Slots reordered: collect the springs of touching pairs under their new lower slot (a spring
   // changes sign when the roles of i and j swap), then look each new pair up in its short bucket.
-  if (old_offsets.size() < 2) return;
-  const std::size_t old_n = old_offsets.size() - 1;
   const auto map = [&](std::uint32_t s) { return old_to_new.empty() ? s : old_to_new[s]; };
   struct Carried {
     std::uint32_t j;
@@ -142,10 +160,10 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
   };
   std::vector<std::uint32_t> bucket_start(n + 1, 0);
   for (std::size_t i = 0; i < old_n; ++i) {
-    for (std::uint32_t k = old_offsets[i]; k < old_offsets[i + 1]; ++k) {
-      if (old_springs[k] == Vec3{}) continue;
+    for (std::uint32_t k = old_offsets_[i]; k < old_offsets_[i + 1]; ++k) {
+      if (old_springs_[k] == Vec3{}) continue;
       const std::uint32_t a = map(static_cast<std::uint32_t>(i));
-      const std::uint32_t b = map(old_neighbours[k]);
+      const std::uint32_t b = map(old_neighbours_[k]);
       ++bucket_start[std::min(a, b) + 1];
     }
   }
@@ -153,12 +171,12 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
   std::vector<Carried> carried(bucket_start[n]);
   std::vector<std::uint32_t> fill(bucket_start.begin(), bucket_start.end() - 1);
   for (std::size_t i = 0; i < old_n; ++i) {
-    for (std::uint32_t k = old_offsets[i]; k < old_offsets[i + 1]; ++k) {
-      if (old_springs[k] == Vec3{}) continue;
+    for (std::uint32_t k = old_offsets_[i]; k < old_offsets_[i + 1]; ++k) {
+      if (old_springs_[k] == Vec3{}) continue;
       const std::uint32_t a = map(static_cast<std::uint32_t>(i));
-      const std::uint32_t b = map(old_neighbours[k]);
-      if (a < b) carried[fill[a]++] = {b, old_springs[k]};
-      else carried[fill[b]++] = {a, -old_springs[k]};
+      const std::uint32_t b = map(old_neighbours_[k]);
+      if (a < b) carried[fill[a]++] = {b, old_springs_[k]};
+      else carried[fill[b]++] = {a, -old_springs_[k]};
     }
   }
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
@@ -175,9 +193,12 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
 }
 
 std::size_t NeighbourList::bytes() const {
-  return offsets_.capacity() * sizeof(std::uint32_t) + neighbours_.capacity() * sizeof(std::uint32_t) +
-         springs_.capacity() * sizeof(Vec3) + grid_.start.capacity() * sizeof(std::uint32_t) +
-         grid_.particles.capacity() * sizeof(std::uint32_t);
+  std::size_t b = (offsets_.capacity() + old_offsets_.capacity() + neighbours_.capacity() +
+                   old_neighbours_.capacity() + row_count_.capacity() + grid_.start.capacity() +
+                   grid_.particles.capacity() + grid_.cell_index_.capacity()) * sizeof(std::uint32_t) +
+                  (springs_.capacity() + old_springs_.capacity()) * sizeof(Vec3);
+  for (const auto& block : block_neighbours_) b += block.capacity() * sizeof(std::uint32_t);
+  return b;
 }
 
 }  // namespace bedmix::dem

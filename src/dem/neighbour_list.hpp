@@ -21,10 +21,11 @@ struct CellGrid {
   Vec3 inverse_size;                    ///< 1 / cell edge per axis, 1/m
   std::vector<std::uint32_t> start;     ///< first entry of each cell in `particles`, size cells + 1
   std::vector<std::uint32_t> particles; ///< particle slots ordered by cell (stable)
+  std::vector<std::uint32_t> cell_index_; ///< cell of each particle at the last bin (scratch)
 
   /// Bins `x` into cells no smaller than `min_cell_size` (at most about two cells per particle).
   /// Periodic axes need at least three cells; the caller checks the box is large enough.
-  void bin(std::span<const Vec3> x, const Box& box, double min_cell_size);
+  void bin(std::span<const Vec3> x, const Box& box, double min_cell_size, int threads = 1);
   std::size_t cells() const { return static_cast<std::size_t>(count[0]) * count[1] * count[2]; }
   std::array<int, 3> cell_of(const Vec3& p) const;
 };
@@ -69,6 +70,13 @@ class NeighbourList {
   std::vector<std::uint32_t> neighbours_;  // j of each entry
   std::vector<Vec3> springs_;              // tangential spring of each entry (0 when not touching)
   CellGrid grid_;
+  // Kept between builds so that their memory is not returned and faulted in again each time:
+  // the previous rows (for the spring transfer), each thread's new rows, the row lengths.
+  std::vector<std::uint32_t> old_offsets_;
+  std::vector<std::uint32_t> old_neighbours_;
+  std::vector<Vec3> old_springs_;
+  std::vector<std::vector<std::uint32_t>> block_neighbours_;
+  std::vector<std::uint32_t> row_count_;
 };
 
 }  // namespace bedmix::dem

@@ -33,12 +33,18 @@ std::size_t ParticleStore::add_sphere(std::int64_t particle_id, int particle_typ
 }
 
 void ParticleStore::permute(std::span<const std::uint32_t> new_to_old) {
-  for (auto* a : {&x, &v, &omega, &force, &torque, &external_force, &external_torque}) permute_array(*a, new_to_old);
-  permute_array(radius, new_to_old);
-  permute_array(mass, new_to_old);
-  permute_array(inertia, new_to_old);
-  permute_array(type, new_to_old);
-  permute_array(id, new_to_old);
+  // One array per iteration, spread over the threads (each array is reordered by one thread).
+  std::vector<std::vector<Vec3>*> vectors{&x, &v, &omega, &force, &torque, &external_force, &external_torque};
+  const int fields = static_cast<int>(vectors.size()) + 5;
+#pragma omp parallel for schedule(dynamic, 1) if (new_to_old.size() > 2000)
+  for (int f = 0; f < fields; ++f) {
+    if (f < static_cast<int>(vectors.size())) permute_array(*vectors[static_cast<std::size_t>(f)], new_to_old);
+    else if (f == fields - 5) permute_array(radius, new_to_old);
+    else if (f == fields - 4) permute_array(mass, new_to_old);
+    else if (f == fields - 3) permute_array(inertia, new_to_old);
+    else if (f == fields - 2) permute_array(type, new_to_old);
+    else permute_array(id, new_to_old);
+  }
 }
 
 std::size_t ParticleStore::bytes() const {

@@ -219,19 +219,28 @@ void Solver::step(double dt) {
 
 void Solver::check_particles_finite_and_inside() const {
   const auto& p = particles_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!is_finite(p.x[i]) || !is_finite(p.v[i]) || !is_finite(p.omega[i]))
-      throw Error(fmt::format("particle id {} has a non-finite position or velocity at t = {:.6g} s", p.id[i], time_),
-                  "dem", "the run lost stability: reduce the time step or the stiffness, or check the external forces",
-                  ErrorKind::diverged);
-    for (const auto& wall : walls_) {
-      if (wall.distance(p.x[i]) < 0.0)
-        throw Error(fmt::format("particle id {} passed through a wall at t = {:.6g} s (centre at ({:.6g}, {:.6g}, {:.6g}) m)",
-                                p.id[i], time_, p.x[i].x, p.x[i].y, p.x[i].z),
-                    "dem", "the wall stiffness is too low for the impact speeds: raise walls.stiffness or lower the speeds",
-                    ErrorKind::diverged);
-    }
-  }
+  const std::size_t n = p.size();
+  const auto lost = [&](std::size_t i) { return !is_finite(p.x[i]) || !is_finite(p.v[i]) || !is_finite(p.omega[i]); };
+  const auto behind = [&](std::size_t i) {
+    for (const auto& wall : walls_)
+      if (wall.distance(p.x[i]) < 0.0) return true;
+    return false;
+  };
+  // In parallel, then the first offender (lowest slot) reported as a serial scan would.
+  std::size_t first = n;
+#pragma omp parallel for schedule(static) reduction(min : first) num_threads(wanted_threads())
+  for (std::size_t i = 0; i < n; ++i)
+    if (lost(i) || behind(i)) first = std::min(first, i);
+  if (first == n) return;
+  const std::size_t i = first;
+  if (lost(i))
+    throw Error(fmt::format("particle id {} has a non-finite position or velocity at t = {:.6g} s", p.id[i], time_),
+                "dem", "the run lost stability: reduce the time step or the stiffness, or check the external forces",
+                ErrorKind::diverged);
+  throw Error(fmt::format("particle id {} passed through a wall at t = {:.6g} s (centre at ({:.6g}, {:.6g}, {:.6g}) m)",
+                          p.id[i], time_, p.x[i].x, p.x[i].y, p.x[i].z),
+              "dem", "the wall stiffness is too low for the impact speeds: raise walls.stiffness or lower the speeds",
+              ErrorKind::diverged);
 }
 
 void Solver::rebuild() {
@@ -239,13 +248,17 @@ void Solver::rebuild() {
   const std::size_t n = p.size();
   check_particles_finite_and_inside();
   const Box& box = settings_.domain.box;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t a = 0; a < 3; ++a) {
-      if (!settings_.domain.periodic[a]) continue;
-      const double len = box.upper[a] - box.lower[a];
-      double& c = p.x[i][a];
-      c -= len * std::floor((c - box.lower[a]) / len);
-      if (c >= box.upper[a]) c = box.lower[a];  // rounding at the upper face
+  const auto& periodic = settings_.domain.periodic;
+  if (periodic[0] || periodic[1] || periodic[2]) {
+#pragma omp parallel for schedule(static) num_threads(wanted_threads())
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t a = 0; a < 3; ++a) {
+        if (!periodic[a]) continue;
+        const double len = box.upper[a] - box.lower[a];
+        double& c = p.x[i][a];
+        c -= len * std::floor((c - box.lower[a]) / len);
+        if (c >= box.upper[a]) c = box.lower[a];  // rounding at the upper face
+      }
     }
   }
 
@@ -255,7 +268,7 @@ void Solver::rebuild() {
     double r_max = 0.0;
     for (double r : p.radius) r_max = std::max(r_max, r);
     CellGrid grid;
-    grid.bin(p.x, box, 2.0 * r_max + skin_);
+    grid.bin(p.x, box, 2.0 * r_max + skin_, wanted_threads());
     const std::vector<std::uint32_t>& new_to_old = grid.particles;
     p.permute(new_to_old);
     if (!v_half_.empty()) {
@@ -277,7 +290,9 @@ void Solver::rebuild() {
     builds_since_sort_ = 0;
   }
   list_.build(p.x, p.radius, skin_, box, settings_.domain.periodic, old_to_new, wanted_threads());
-  x_at_build_ = p.x;
+  x_at_build_.resize(n);
+#pragma omp parallel for schedule(static) num_threads(wanted_threads())
+  for (std::size_t i = 0; i < n; ++i) x_at_build_[i] = p.x[i];
   ++rebuilds_;
   ++builds_since_sort_;
   find_near_wall();
@@ -295,18 +310,36 @@ void Solver::prepare_thread_blocks() {
   const std::size_t n = particles_.size();
   const auto offsets = list_.offsets();
   const auto neighbours = list_.neighbours();
-  const std::size_t pairs = list_.pairs();
   const auto blocks = static_cast<std::size_t>(threads_);
   row_begin_.assign(blocks + 1, 0);
   touched_end_.assign(blocks, 0);
-  for (std::size_t t = 1; t < blocks; ++t) {
-    // Balance pairs (and particles, for the wall and integration work) between the blocks.
-    const std::size_t target_pairs = pairs * t / blocks;
-    const auto it = std::lower_bound(offsets.begin(), offsets.end(), target_pairs);
-    const std::size_t by_pairs = static_cast<std::size_t>(it - offsets.begin());
-    const std::size_t by_count = n * t / blocks;
-    row_begin_[t] = static_cast<std::uint32_t>(std::min<std::size_t>(
-        n, std::max<std::size_t>(row_begin_[t - 1], (by_pairs + by_count) / 2)));
+  if (blocks > 1 && !offsets.empty()) {
+    // Balance the work between the blocks. Measured on the settled bed (thread CPU time of the
+    // pair loop per block, 3 and 4 blocks): a row costs about 45 ns, a touching pair about 35 ns
+    // more than one that does not touch; the wall and closing work is the same per block. Weight
+    // 4 per row and 3 per touching pair, touching judged at the positions of the last build (so
+    // that a resumed run, which has them, splits the same way and continues bit for bit).
+    auto& weight = row_weight_;
+    weight.resize(n + 1);
+    const auto& p = particles_;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint64_t w = 4;
+      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+        const std::uint32_t j = neighbours[k];
+        const double reach = p.radius[i] + p.radius[j];
+        if (norm2(image_(x_at_build_[j] - x_at_build_[i])) < reach * reach) w += 3;
+      }
+      weight[i + 1] = w;
+    }
+    weight[0] = 0;
+    for (std::size_t i = 0; i < n; ++i) weight[i + 1] += weight[i];  // cumulative
+    for (std::size_t t = 1; t < blocks; ++t) {
+      const std::uint64_t target = weight[n] * t / blocks;
+      const auto it = std::lower_bound(weight.begin(), weight.end(), target);
+      const auto by_weight = static_cast<std::size_t>(it - weight.begin());
+      row_begin_[t] = static_cast<std::uint32_t>(std::min<std::size_t>(n, std::max<std::size_t>(row_begin_[t - 1], by_weight)));
+    }
   }
   row_begin_[blocks] = static_cast<std::uint32_t>(n);
   spill_.resize(blocks);
@@ -315,8 +348,9 @@ void Solver::prepare_thread_blocks() {
     const std::uint32_t b = row_begin_[t];
     const std::uint32_t e = row_begin_[t + 1];
     std::uint32_t end = e;
-    if (!offsets.empty())
-      for (std::uint32_t k = offsets[b]; k < offsets[e]; ++k) end = std::max(end, neighbours[k] + 1);
+    if (!offsets.empty())  // rows are ascending: their last entries are their largest
+      for (std::uint32_t i = b; i < e; ++i)
+        if (offsets[i + 1] > offsets[i]) end = std::max(end, neighbours[offsets[i + 1] - 1] + 1);
     touched_end_[t] = end;
     spill_[t].assign(end - e, Load{});
     near_wall_begin_[t] = static_cast<std::uint32_t>(
@@ -330,20 +364,24 @@ void Solver::find_near_wall() {
   // next build (no particle moves more than skin/2 in between); its wall springs are released,
   // as the full check would release them.
   auto& p = particles_;
-  near_wall_.clear();
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  const std::size_t n = p.size();
+  near_wall_flag_.resize(n);
+#pragma omp parallel for schedule(static) num_threads(wanted_threads())
+  for (std::size_t i = 0; i < n; ++i) {
     const double reach = p.radius[i] + skin_;
     bool near = false;
     for (const auto& wall : walls_) near = near || wall.distance(x_at_build_[i]) < reach;
-    if (near) {
-      near_wall_.push_back(static_cast<std::uint32_t>(i));
-    } else {
+    near_wall_flag_[i] = near;
+    if (!near) {
       for (int q = 0; q < max_wall_contacts; ++q) {
         wall_slot_wall_[i * max_wall_contacts + static_cast<std::size_t>(q)] = -1;
         wall_slot_spring_[i * max_wall_contacts + static_cast<std::size_t>(q)] = Vec3{};
       }
     }
   }
+  near_wall_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (near_wall_flag_[i]) near_wall_.push_back(static_cast<std::uint32_t>(i));
 }
 
 template <bool separate_drift>
@@ -624,7 +662,8 @@ std::size_t Solver::bytes() const {
   std::size_t b = particles_.bytes() + list_.bytes();
   b += (x_at_build_.capacity() + v_half_.capacity() + omega_half_.capacity() + wall_slot_spring_.capacity()) * sizeof(Vec3);
   b += wall_slot_wall_.capacity() * sizeof(std::int16_t);
-  b += near_wall_.capacity() * sizeof(std::uint32_t);
+  b += near_wall_.capacity() * sizeof(std::uint32_t) + near_wall_flag_.capacity();
+  b += row_weight_.capacity() * sizeof(std::uint64_t);
   for (const auto& buf : spill_) b += buf.capacity() * sizeof(Load);
   return b;
 }

@@ -147,6 +147,7 @@ class Solver {
   // Slots within r + skin of a wall at the last build (ascending): the only ones that can touch
   // a wall before the next build.
   std::vector<std::uint32_t> near_wall_;
+  std::vector<std::uint8_t> near_wall_flag_;  // per slot, filled in parallel, then compacted
 
   // Threading: block t owns rows [row_begin[t], row_begin[t+1]) (and their integration and wall
   // contacts) and writes reactions on slots in [row_begin[t+1], touched_end[t]) into spill t.
@@ -155,6 +156,7 @@ class Solver {
   std::vector<std::uint32_t> touched_end_;
   std::vector<std::uint32_t> near_wall_begin_;  // per block, into near_wall_
   std::vector<std::vector<Load>> spill_;
+  std::vector<std::uint64_t> row_weight_;  // cumulative work estimate of the rows, for the split
 
   double time_ = 0.0;
   long long steps_ = 0;
