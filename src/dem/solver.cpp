@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <istream>
@@ -365,23 +366,28 @@ void Solver::find_near_wall() {
   // as the full check would release them.
   auto& p = particles_;
   const std::size_t n = p.size();
-  near_wall_flag_.resize(n);
+  // Per slot, the walls within reach at the build (bit w for wall w; every wall when there are
+  // more than 64): only those can be touched before the next build.
+  const bool few_walls = walls_.size() <= 64;
+  near_wall_bits_.resize(n);
 #pragma omp parallel for schedule(static) num_threads(wanted_threads())
   for (std::size_t i = 0; i < n; ++i) {
     const double reach = p.radius[i] + skin_;
-    bool near = false;
-    for (const auto& wall : walls_) near = near || wall.distance(x_at_build_[i]) < reach;
-    near_wall_flag_[i] = near;
-    if (!near) {
-      for (int q = 0; q < max_wall_contacts; ++q) {
-        wall_slot_wall_[i * max_wall_contacts + static_cast<std::size_t>(q)] = -1;
+    std::uint64_t bits = 0;
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+      if (walls_[w].distance(x_at_build_[i]) < reach) bits |= few_walls ? std::uint64_t{1} << w : ~std::uint64_t{0};
+    near_wall_bits_[i] = bits;
+    for (int q = 0; q < max_wall_contacts; ++q) {
+      std::int16_t& slot = wall_slot_wall_[i * max_wall_contacts + static_cast<std::size_t>(q)];
+      if (slot >= 0 && (bits >> (few_walls ? slot : 0) & 1) == 0) {
+        slot = -1;
         wall_slot_spring_[i * max_wall_contacts + static_cast<std::size_t>(q)] = Vec3{};
       }
     }
   }
   near_wall_.clear();
   for (std::size_t i = 0; i < n; ++i)
-    if (near_wall_flag_[i]) near_wall_.push_back(static_cast<std::uint32_t>(i));
+    if (near_wall_bits_[i] != 0) near_wall_.push_back(static_cast<std::uint32_t>(i));
 }
 
 template <bool separate_drift>
@@ -548,7 +554,18 @@ bool Solver::add_wall_forces(std::uint32_t i, double drift_dt, const std::array<
   Vec3* slot_spring = &wall_slot_spring_[std::size_t{i} * max_wall_contacts];
   const double r = p.radius[i];
   bool too_many = false;
-  for (int wi = 0; wi < n_walls; ++wi) {
+  // The walls within reach at the last build, in ascending order (the others cannot touch and
+  // hold no history: find_near_wall released it).
+  const bool few_walls = n_walls <= 64;
+  std::uint64_t candidates = few_walls ? near_wall_bits_[i] : 0;
+  for (int wi = few_walls ? 0 : -1;;) {
+    if (few_walls) {
+      if (candidates == 0) break;
+      wi = std::countr_zero(candidates);
+      candidates &= candidates - 1;
+    } else if (++wi >= n_walls) {
+      break;
+    }
     const PlaneWall& wall = walls_[static_cast<std::size_t>(wi)];
     const double overlap = r - wall.distance(p.x[i]);
     if (overlap <= 0.0 && slot_wall[0] < 0 && slot_wall[1] < 0 && slot_wall[2] < 0 && slot_wall[3] < 0) continue;
@@ -662,7 +679,7 @@ std::size_t Solver::bytes() const {
   std::size_t b = particles_.bytes() + list_.bytes();
   b += (x_at_build_.capacity() + v_half_.capacity() + omega_half_.capacity() + wall_slot_spring_.capacity()) * sizeof(Vec3);
   b += wall_slot_wall_.capacity() * sizeof(std::int16_t);
-  b += near_wall_.capacity() * sizeof(std::uint32_t) + near_wall_flag_.capacity();
+  b += near_wall_.capacity() * sizeof(std::uint32_t) + near_wall_bits_.capacity() * sizeof(std::uint64_t);
   b += row_weight_.capacity() * sizeof(std::uint64_t);
   for (const auto& buf : spill_) b += buf.capacity() * sizeof(Load);
   return b;

@@ -147,7 +147,7 @@ class Solver {
   // Slots within r + skin of a wall at the last build (ascending): the only ones that can touch
   // a wall before the next build.
   std::vector<std::uint32_t> near_wall_;
-  std::vector<std::uint8_t> near_wall_flag_;  // per slot, filled in parallel, then compacted
+  std::vector<std::uint64_t> near_wall_bits_;  // per slot: the walls within reach at the last build
 
   // Threading: block t owns rows [row_begin[t], row_begin[t+1]) (and their integration and wall
   // contacts) and writes reactions on slots in [row_begin[t+1], touched_end[t]) into spill t.
