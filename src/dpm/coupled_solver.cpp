@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <ctime>
 #include <istream>
 #include <ostream>
 #include <string>
@@ -17,6 +18,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double cpu_now() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 constexpr char checkpoint_magic[8] = {'B', 'M', 'D', 'P', 'M', '0', '0', '1'};
 
@@ -51,7 +57,8 @@ CoupledSolver::CoupledSolver(const fluid::Grid& grid, const fluid::Boundaries& b
       std::abs(gas.viscosity - coupling.gas_viscosity) > 1e-12 * gas.viscosity)
     throw Error("the gas solver and the coupling use different gas properties", "[dpm]",
                 "give both the same density and viscosity");
-  porosity_ = map_porosity(grid_, boundaries_, dem_.particles(), coupling_.porosity_floor, coupling_.diffusion_length);
+  stencils_.compute(grid_, boundaries_, dem_.particles());
+  map_porosity(grid_, boundaries_, dem_.particles(), stencils_, coupling_, porosity_);
 }
 
 CoupledStepReport CoupledSolver::step(double dt) {
@@ -61,23 +68,30 @@ CoupledStepReport CoupledSolver::step(double dt) {
   const std::size_t n = particles.size();
   CoupledStepReport report;
   auto clock = Clock::now();
-  fluid::Field porosity_new = map_porosity(grid_, boundaries_, particles, coupling_.porosity_floor, coupling_.diffusion_length);
+  double cpu = cpu_now();
+  // Kernel D of every particle once per gas step: the positions do not move until the DEM sub-steps.
+  stencils_.compute(grid_, boundaries_, particles);
+  map_porosity(grid_, boundaries_, particles, stencils_, coupling_, porosity_new_);
 
-  std::vector<Vec3> other(n);
+  other_force_.resize(n);
   for (std::size_t p = 0; p < n; ++p) {
-    other[p] = p < particles.force.size() ? particles.force[p] : Vec3{};
-    if (p < pressure_force_.size()) other[p] += pressure_force_[p];
+    other_force_[p] = p < particles.force.size() ? particles.force[p] : Vec3{};
+    if (p < pressure_force_.size()) other_force_[p] += pressure_force_[p];
   }
-  last_ = map_drag(grid_, boundaries_, particles, porosity_new, state_.velocity, dem_.settings().gravity, other, dt,
-                   coupling_);
-  const fluid::PhaseCoupling phase{&porosity_, &porosity_new, &last_.drag, &last_.drag_times_solids_velocity};
+  map_drag(grid_, particles, stencils_, porosity_new_, state_.velocity, dem_.settings().gravity, other_force_, dt,
+           coupling_, last_);
+  const fluid::PhaseCoupling phase{&porosity_, &porosity_new_, &last_.drag, &last_.drag_times_solids_velocity};
   report.mapping_seconds = seconds_since(clock);
+  report.mapping_cpu_seconds = cpu_now() - cpu;
   clock = Clock::now();
+  cpu = cpu_now();
   report.gas = gas_.step(state_, phase, dt, time_);
   report.gas_seconds = seconds_since(clock);
+  report.gas_cpu_seconds = cpu_now() - cpu;
   clock = Clock::now();
+  cpu = cpu_now();
 
-  particle_forces(grid_, boundaries_, particles, state_, last_.particles, drag_force_, pressure_force_);
+  particle_forces(grid_, particles, stencils_, state_, last_.particles, drag_force_, pressure_force_);
   for (std::size_t p = 0; p < n; ++p) {
     particles.external_force[p] = drag_force_[p] + pressure_force_[p];
     report.drag_on_particles += drag_force_[p];
@@ -85,10 +99,13 @@ CoupledStepReport CoupledSolver::step(double dt) {
   report.gas_drag_sink =
       gas_drag_sink(grid_, boundaries_, last_.drag, last_.drag_times_solids_velocity, state_.velocity);
   report.mapping_seconds += seconds_since(clock);
+  report.mapping_cpu_seconds += cpu_now() - cpu;
   clock = Clock::now();
+  cpu = cpu_now();
   dem_.advance(dt, substeps_);
   report.dem_seconds = seconds_since(clock);
-  porosity_ = std::move(porosity_new);
+  report.dem_cpu_seconds = cpu_now() - cpu;
+  std::swap(porosity_, porosity_new_);
   time_ += dt;
   report.time = time_;
   return report;

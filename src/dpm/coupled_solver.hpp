@@ -33,6 +33,10 @@ struct CoupledStepReport {
   double mapping_seconds = 0.0;
   double gas_seconds = 0.0;
   double dem_seconds = 0.0;
+  // The same parts in process CPU time (all threads), s: on a shared machine less noisy than wall time.
+  double mapping_cpu_seconds = 0.0;
+  double gas_cpu_seconds = 0.0;
+  double dem_cpu_seconds = 0.0;
 };
 
 class CoupledSolver {
@@ -74,6 +78,10 @@ class CoupledSolver {
   dem::Solver dem_;
   int substeps_;
   fluid::Field porosity_;
+  // Per-step working memory (not state: recomputed every step).
+  ParticleStencils stencils_;
+  fluid::Field porosity_new_;
+  std::vector<Vec3> other_force_;
   DragFields last_;
   std::vector<Vec3> drag_force_;
   std::vector<Vec3> pressure_force_;

@@ -22,6 +22,7 @@
 // m / K. The gas sees the same K' and v~ on its faces (beta_f = sum_i D_if K'_i / V_cell,
 // (beta v)_f = sum_i D_if K'_i v~_i / V_cell), implicit in its own u, so the drag on the particles
 // and the sink on the gas are equal and opposite to round-off (Newton's third law on the grid).
+#include <array>
 #include <string_view>
 #include <vector>
 
@@ -40,11 +41,71 @@ struct CouplingSettings {
   /// 0: the porosity from kernel D alone; > 0: that field diffused to a Gaussian of this standard
   /// deviation per axis, m (the smoother mapping; the drag mapping keeps kernel D), see map_solids_volume.
   double diffusion_length = 0.0;
+  /// 1: the porosity on the gas grid itself; r >= 2: the two-grid mapping, kernel D on a coarse
+  /// lattice of r x r x r gas cells (every active axis's cell count a multiple of r), the coarse
+  /// solids fraction interpolated back to the gas cells (see map_solids_volume). Not with diffusion.
+  int coarsening = 1;
   double gas_density = 1.2;     ///< kg m-3
   double gas_viscosity = 1.8e-5;  ///< Pa s
   /// Throws an input Error on values outside the physical range.
   void validate() const;
 };
+
+/// Kernel D of every particle on the four sample lattices of the grid (0-2: the faces normal to x,
+/// y, z whose velocity is an unknown; 3: the cell centres) at the particles' positions of one
+/// moment. A gas step computes it once and uses it for every mapping (porosity, drag) and every
+/// interpolation (porosity, gas velocity, pressure gradient) of that step.
+class ParticleStencils {
+ public:
+  static constexpr int cell_lattice = 3;
+  /// One particle on one lattice: per axis the lower sample and the weight w of the upper one
+  /// (the lower has 1 - w); an axis with a single sample has w = 0 and no upper sample.
+  struct Stencil {
+    fluid::Index3 lower{0, 0, 0};
+    std::array<double, 3> upper_weight{0.0, 0.0, 0.0};
+  };
+
+  ParticleStencils() = default;
+  ParticleStencils(const fluid::Grid& grid, const fluid::Boundaries& bc, const dem::ParticleStore& particles) {
+    compute(grid, bc, particles);
+  }
+  /// (Re)computes every stencil, reusing the memory (threads over the particles).
+  void compute(const fluid::Grid& grid, const fluid::Boundaries& bc, const dem::ParticleStore& particles);
+
+  std::size_t size() const { return size_; }
+  bool active(int lattice) const { return active_[static_cast<std::size_t>(lattice)]; }
+  const Stencil& at(int lattice, std::size_t particle) const {
+    return stencils_[static_cast<std::size_t>(lattice)][particle];
+  }
+  /// Per axis whether the lattice has two samples there (false: one sample of weight 1).
+  const std::array<bool, 3>& two_samples(int lattice) const { return two_[static_cast<std::size_t>(lattice)]; }
+  /// Scratch memory of the threaded scatters (per-thread partial sums), kept between steps.
+  std::vector<double>& scatter_buffer() const { return scatter_buffer_; }
+
+ private:
+  std::size_t size_ = 0;
+  std::array<std::vector<Stencil>, 4> stencils_;
+  std::array<std::array<bool, 3>, 4> two_{};
+  std::array<bool, 4> active_{};
+  mutable std::vector<double> scatter_buffer_;
+};
+
+/// The particle volume per interior cell, m3, into `solids` (a cell field of the grid): kernel D
+/// (the stencils' cell lattice), then
+///  - settings.diffusion_length > 0: diffused (below);
+///  - settings.coarsening = r >= 2 (two-grid): kernel D on the lattice of coarse cells of r gas
+///    cells per active axis, and the coarse solids fraction interpolated linearly (per axis, in
+///    separable passes) to the gas cell centres, clamped at walls, inlet and outlet and wrapped at
+///    periodic faces. Every coarse value's weights over the gas cells of an axis sum to r exactly
+///    (the clamping gives a wall cell's missing neighbour share to the coarse cell at the wall),
+///    so the total stays the particles' volume to round-off.
+/// The per-particle scatter runs in threads into per-thread buffers added in thread order: the
+/// same result from run to run for a fixed number of threads (one thread: the serial sums).
+void map_solids_volume(const fluid::Grid& grid, const fluid::Boundaries& bc, const dem::ParticleStore& particles,
+                       const ParticleStencils& stencils, const CouplingSettings& settings, fluid::Field& solids);
+/// eps_f from map_solids_volume, bounded below by settings.porosity_floor, ghosts zero gradient.
+void map_porosity(const fluid::Grid& grid, const fluid::Boundaries& bc, const dem::ParticleStore& particles,
+                  const ParticleStencils& stencils, const CouplingSettings& settings, fluid::Field& porosity);
 
 /// The particle volume per interior cell, m3: kernel D, then (diffusion_length > 0) diffused by
 /// explicit steps of the heat equation along each axis until the added variance is
@@ -80,6 +141,10 @@ struct DragFields {
 DragFields map_drag(const fluid::Grid& grid, const fluid::Boundaries& bc, const dem::ParticleStore& particles,
                     const fluid::Field& porosity, const fluid::FaceField& gas_velocity, const Vec3& gravity,
                     const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings);
+/// The same with the particles' stencils, into `out` (its memory reused from step to step).
+void map_drag(const fluid::Grid& grid, const dem::ParticleStore& particles, const ParticleStencils& stencils,
+              const fluid::Field& porosity, const fluid::FaceField& gas_velocity, const Vec3& gravity,
+              const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings, DragFields& out);
 
 /// The gas velocity interpolated to x with kernel D, m/s.
 Vec3 interpolate_velocity(const fluid::Grid& grid, const fluid::Boundaries& bc, const fluid::FaceField& velocity,
@@ -94,6 +159,10 @@ double interpolate_porosity(const fluid::Grid& grid, const fluid::Field& porosit
 /// `drag_force` (drag only, N) and `pressure_force` (N); their sum is what the coupler puts into
 /// ParticleStore::external_force.
 void particle_forces(const fluid::Grid& grid, const fluid::Boundaries& bc, const dem::ParticleStore& particles,
+                     const fluid::GasState& gas, const ParticleCoupling& coupling, std::vector<Vec3>& drag_force,
+                     std::vector<Vec3>& pressure_force);
+/// The same with the particles' stencils.
+void particle_forces(const fluid::Grid& grid, const dem::ParticleStore& particles, const ParticleStencils& stencils,
                      const fluid::GasState& gas, const ParticleCoupling& coupling, std::vector<Vec3>& drag_force,
                      std::vector<Vec3>& pressure_force);
 

@@ -28,6 +28,9 @@ struct RunOptions {
   const std::atomic<bool>* stop_requested = nullptr;
   /// For tests: stop (with a checkpoint) after this many steps of this call; negative: never.
   long long stop_after_steps = -1;
+  /// For tests: stop (with a checkpoint) after this many DEM steps of a CFD-DEM case's settling
+  /// stage; negative: never.
+  long long stop_after_settling_steps = -1;
 };
 
 struct RunResult {

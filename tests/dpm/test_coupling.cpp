@@ -2,8 +2,11 @@
 // fields, and Newton's third law on the grid (drag on particles = minus the gas sink).
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <cmath>
 
+#include "core/error.hpp"
 #include "core/rng.hpp"
 #include "dpm/coupling.hpp"
 
@@ -21,6 +24,15 @@ dem::ParticleStore random_particles(const Box& box, int count, std::uint64_t see
     p.add_sphere(i, 0, x, v, 5e-4 + 5e-4 * rng.uniform(), 2500.0);
   }
   return p;
+}
+
+// Gas velocities in [-0.3, 0.7) m/s and pressures in [0, 100) Pa at random, ghosts included.
+fluid::GasState random_gas(const fluid::Grid& grid, Rng& rng) {
+  fluid::GasState gas = fluid::make_gas_state(grid);
+  for (int a = 0; a < 3; ++a)
+    for (double& value : gas.velocity[a].values()) value = rng.uniform() - 0.3;
+  for (double& value : gas.pressure.values()) value = 100.0 * rng.uniform();
+  return gas;
 }
 
 double sphere_volumes(const dem::ParticleStore& p) {
@@ -130,10 +142,7 @@ TEST(MomentumExchange, DragOnParticlesIsMinusTheGasSinkToRoundOff) {
   for (int dim : {2, 3}) {
     const fluid::Grid grid = dim == 2 ? fluid::Grid::planar(box, 6, 18) : fluid::Grid::box(box, 6, 6, 18);
     const fluid::Boundaries bc = fluid::Boundaries::fluidized_bed(0.3);
-    fluid::GasState gas = fluid::make_gas_state(grid);
-    for (int a = 0; a < 3; ++a)
-      for (double& value : gas.velocity[a].values()) value = rng.uniform() - 0.3;
-    for (double& value : gas.pressure.values()) value = 100.0 * rng.uniform();
+    const fluid::GasState gas = random_gas(grid, rng);
     const fluid::Field eps = map_porosity(grid, bc, particles, 0.3);
     CouplingSettings settings;
     settings.gas_density = 1.2;
@@ -153,6 +162,117 @@ TEST(MomentumExchange, DragOnParticlesIsMinusTheGasSinkToRoundOff) {
       EXPECT_NEAR(on_particles[sa], sink[sa], 1e-13 * scale) << "dim " << dim << " axis " << a;
     }
   }
+}
+
+TEST(TwoGridMapping, ConservesSolidsVolumeWithWallsAndPeriodicFaces) {
+  const Box box{{0, 0, 0}, {0.012, 0.008, 0.024}};
+  const dem::ParticleStore particles = random_particles(box, 400, 5);
+  fluid::Boundaries periodic_x = fluid::Boundaries::fluidized_bed(0.1);
+  periodic_x.at(0, 0).kind = periodic_x.at(0, 1).kind = fluid::BoundaryKind::periodic;
+  for (int dim : {2, 3})
+    for (int r : {2, 3})
+      for (const fluid::Boundaries& bc : {fluid::Boundaries::fluidized_bed(0.1), periodic_x}) {
+        const fluid::Grid grid = dim == 2 ? fluid::Grid::planar(box, 6, 12) : fluid::Grid::box(box, 6, 6, 12);
+        CouplingSettings settings;
+        settings.coarsening = r;
+        const ParticleStencils stencils(grid, bc, particles);
+        fluid::Field tent, coarse;
+        map_solids_volume(grid, bc, particles, stencils, CouplingSettings{}, tent);
+        map_solids_volume(grid, bc, particles, stencils, settings, coarse);
+        double total = 0.0;
+        fluid::for_each_cell(grid, [&](const fluid::Index3& c) {
+          EXPECT_GE(coarse(c), 0.0);
+          total += coarse(c);
+        });
+        EXPECT_NEAR(total / sphere_volumes(particles), 1.0, 1e-13) << dim << " r " << r;
+        const double mean = total / static_cast<double>(grid.cell_count());
+        double tent_variation = 0.0, coarse_variation = 0.0;
+        fluid::for_each_cell(grid, [&](const fluid::Index3& c) {
+          tent_variation += (tent(c) - mean) * (tent(c) - mean);
+          coarse_variation += (coarse(c) - mean) * (coarse(c) - mean);
+        });
+        EXPECT_LT(coarse_variation, 0.5 * tent_variation) << dim << " r " << r;
+      }
+}
+
+TEST(TwoGridMapping, ReproducesAUniformBedAndRefusesIndivisibleGrids) {
+  // A particle at every gas cell centre: the coarse fraction is uniform, so is the mapped field.
+  const fluid::Grid grid = fluid::Grid::box({{0, 0, 0}, {0.008, 0.008, 0.016}}, 4, 4, 8);
+  dem::ParticleStore p;
+  int id = 0;
+  fluid::for_each_cell(grid, [&](const fluid::Index3& c) { p.add_sphere(id++, 0, grid.cell_centre(c), {}, 5e-4, 2500.0); });
+  CouplingSettings settings;
+  settings.coarsening = 2;
+  const fluid::Boundaries bc = fluid::Boundaries::fluidized_bed(0.1);
+  fluid::Field eps;
+  map_porosity(grid, bc, p, ParticleStencils(grid, bc, p), settings, eps);
+  const double expected = 1.0 - sphere_volumes(p) / static_cast<double>(grid.cell_count()) / grid.cell_volume();
+  fluid::for_each_cell(grid, [&](const fluid::Index3& c) { EXPECT_NEAR(eps(c), expected, 1e-14); });
+  settings.coarsening = 3;
+  EXPECT_THROW(map_porosity(grid, bc, p, ParticleStencils(grid, bc, p), settings, eps), Error);
+  settings.diffusion_length = 1e-3;
+  EXPECT_THROW(settings.validate(), Error);
+}
+
+TEST(Stencils, GivesTheSameInterpolationAsThePerPointKernels) {
+  const Box box{{0, 0, 0}, {0.01, 0.01, 0.03}};
+  const dem::ParticleStore particles = random_particles(box, 200, 21);
+  Rng rng(9);
+  for (int dim : {2, 3}) {
+    const fluid::Grid grid = dim == 2 ? fluid::Grid::planar(box, 6, 18) : fluid::Grid::box(box, 6, 6, 18);
+    const fluid::Boundaries bc = fluid::Boundaries::fluidized_bed(0.3);
+    const fluid::GasState gas = random_gas(grid, rng);
+    ParticleCoupling unit;
+    unit.coefficient.assign(particles.size(), 1.0);
+    unit.predicted_velocity.assign(particles.size(), Vec3{});
+    std::vector<Vec3> drag, pressure;
+    particle_forces(grid, particles, ParticleStencils(grid, bc, particles), gas, unit, drag, pressure);
+    for (std::size_t p = 0; p < particles.size(); ++p) {
+      Vec3 u = interpolate_velocity(grid, bc, gas.velocity, particles.x[p]);
+      if (dim == 2) u.y = 0.0;
+      const double volume = 4.0 / 3.0 * 3.141592653589793 * std::pow(particles.radius[p], 3);
+      const Vec3 gradient = interpolate_pressure_gradient(grid, bc, gas.pressure, particles.x[p]);
+      for (std::size_t a = 0; a < 3; ++a) {
+        EXPECT_EQ(drag[p][a], u[a]) << p;
+        EXPECT_NEAR(pressure[p][a], -volume * gradient[a], 1e-15 * volume * (std::abs(gradient[a]) + 1.0)) << p;
+      }
+    }
+  }
+}
+
+TEST(Stencils, ThreadedScattersAreReproducibleAndMatchTheSerialSums) {
+  // Enough particles for two blocks: the per-thread sums added in block order.
+  const Box box{{0, 0, 0}, {0.02, 0.02, 0.04}};
+  const dem::ParticleStore particles = random_particles(box, 5000, 17);
+  const fluid::Grid grid = fluid::Grid::box(box, 8, 8, 16);
+  const fluid::Boundaries bc = fluid::Boundaries::fluidized_bed(0.3);
+  Rng rng(4);
+  const fluid::GasState gas = random_gas(grid, rng);
+  CouplingSettings settings;
+  const auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    const ParticleStencils stencils(grid, bc, particles);
+    fluid::Field eps;
+    map_porosity(grid, bc, particles, stencils, settings, eps);
+    DragFields fields;
+    map_drag(grid, particles, stencils, eps, gas.velocity, {0, 0, -9.81}, {}, 1e-4, settings, fields);
+    return std::pair{eps, fields};
+  };
+  const int max_threads = omp_get_max_threads();
+  const auto serial = run(1);
+  const auto first = run(2);
+  const auto second = run(2);
+  omp_set_num_threads(max_threads);
+  EXPECT_TRUE(first.first.values() == second.first.values());
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_TRUE(first.second.drag[a].values() == second.second.drag[a].values()) << a;
+    EXPECT_TRUE(first.second.drag_times_solids_velocity[a].values() == second.second.drag_times_solids_velocity[a].values()) << a;
+    for (std::size_t i = 0; i < serial.second.drag[a].values().size(); ++i)
+      EXPECT_NEAR(first.second.drag[a].values()[i], serial.second.drag[a].values()[i],
+                  1e-14 * std::abs(serial.second.drag[a].values()[i]));
+  }
+  for (std::size_t i = 0; i < serial.first.values().size(); ++i)
+    EXPECT_NEAR(first.first.values()[i], serial.first.values()[i], 1e-14);
 }
 
 TEST(CouplingSettings, RejectsAFloorOutsideZeroOne) {
