@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <unordered_map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -20,6 +19,7 @@
 #include "core/strings.hpp"
 #include "io/frame_reader.hpp"
 #include "io/results.hpp"
+#include "io/snapshot_plot.hpp"
 #include "mixing/fit.hpp"
 #include "study.hpp"
 
@@ -180,58 +180,14 @@ std::vector<std::string> write_figures(const fs::path& fig_dir, const Study& stu
   return io::run_gnuplot(fig_dir, scripts);
 }
 
-/// Snapshots in the style of the paper's Figures 7 and 8: the x-z positions of the particles
-/// (tracers) at the first, middle and last dump, coloured by the half (below or above the median
-/// height) they started in. Returns the script's name, or "" when the case has no dumps.
+/// Snapshots in the style of the paper's Figures 7 and 8 (io/snapshot_plot.hpp) of the first,
+/// middle and last dump. Returns the script's name, or "" when the case has no dumps.
 std::string write_snapshots(const fs::path& dir, const CaseData& d) {
   std::vector<fs::path> dumps;
   if (fs::is_directory(d.dir / "dump"))
     for (const auto& e : fs::directory_iterator(d.dir / "dump"))
       if (e.path().extension() == ".lammpstrj") dumps.push_back(e.path());
-  if (dumps.empty()) return "";
-  std::sort(dumps.begin(), dumps.end(), [](const fs::path& a, const fs::path& b) { return io::natural_less(a.string(), b.string()); });
-  std::vector<fs::path> chosen{dumps.front()};
-  if (dumps.size() > 2) chosen.push_back(dumps[dumps.size() / 2]);
-  if (dumps.size() > 1) chosen.push_back(dumps.back());
-  const std::string stem = d.c->name;
-  std::vector<double> times;
-  Box box;
-  {
-    auto dat = open_report_file(dir / (stem + ".dat"));
-    dat << "# " << d.c->name << ": x z colour (0: started below the median height, 1: above); one block per time\n";
-    io::FrameReader reader(chosen, io::ReaderOptions{});
-    std::unordered_map<std::int64_t, int> colour;
-    mixing::Snapshot s;
-    while (reader.next(s)) {
-      if (colour.empty()) {
-        std::vector<double> z;
-        for (const Vec3& p : s.positions) z.push_back(p.z);
-        std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
-        const double median = z[z.size() / 2];
-        for (std::size_t i = 0; i < s.size(); ++i) colour[s.ids[i]] = s.positions[i].z < median ? 0 : 1;
-        box = s.box;
-      }
-      if (!times.empty()) dat << "\n\n";
-      dat << "# t = " << s.time << " s\n";
-      for (std::size_t i = 0; i < s.size(); ++i) {
-        const auto c = colour.find(s.ids[i]);
-        dat << s.positions[i].x << ' ' << s.positions[i].z << ' ' << (c == colour.end() ? 0 : c->second) << '\n';
-      }
-      times.push_back(s.time);
-    }
-  }
-  auto gp = open_report_file(dir / (stem + ".gp"));
-  gp << "# bedmix report: particle positions of " << d.c->name << " (x-z), coloured by their starting half, as Figures 7-8.\n"
-     << "reset\nset terminal pngcairo size " << 300 * times.size() + 100 << ",700 enhanced font ',10'\n"
-     << "set output '" << stem << ".png'\nset palette defined (0 '#d62728', 1 '#1f77b4')\nunset colorbox\nset cbrange [0:1]\n"
-     << fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\nset size ratio -1\n", box.lower.x, box.upper.x, box.lower.z, box.upper.z)
-     << "set xlabel 'x (m)'\nset ylabel 'z (m)'\nset xtics rotate by -45 font ',8'\n"
-     << "set multiplot layout 1," << times.size() << " title '" << d.c->name << "' noenhanced\n";
-  for (std::size_t k = 0; k < times.size(); ++k)
-    gp << fmt::format("set title 't = {:.4g} s'\nplot '{}.dat' index {} using 1:2:3 with points pt 7 ps 0.3 lc palette notitle\n",
-                      times[k], stem, k);
-  gp << "unset multiplot\n";
-  return stem + ".gp";
+  return io::write_snapshot_plot(dir, d.c->name, d.c->name, std::move(dumps));
 }
 
 void run_report(const ReportArgs& args, const GlobalOptions& global) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -15,6 +16,8 @@
 #include "fluid/field_output.hpp"
 #include "fluid/gas_case.hpp"
 #include "io/frame_reader.hpp"
+#include "io/results.hpp"
+#include "io/snapshot_plot.hpp"
 #include "io/vtk.hpp"
 #include "mixing/analysis.hpp"
 #include "sim/dem_case.hpp"
@@ -26,6 +29,15 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// A checkpoint of the settling stage: this, then the DEM state (a coupled one starts with the
+// CoupledSolver's own magic).
+constexpr char settling_magic[8] = {'B', 'M', 'S', 'E', 'T', 'L', '0', '1'};
+bool is_settling_checkpoint(std::istream& in) {
+  char magic[sizeof settling_magic] = {};
+  in.read(magic, sizeof magic);
+  return in && std::memcmp(magic, settling_magic, sizeof magic) == 0;
+}
 
 constexpr const char* series_header =
     "time_s,gas_step,pressure_drop_Pa,bed_height_m,mean_particle_height_m,outer_iterations,exchange_mismatch_N\n";
@@ -127,9 +139,12 @@ DpmCase read_dpm_case(config::CaseFile& file) {
   d.substeps = static_cast<int>(dpm_table.integer("substeps", 10, config::Range::closed(1, 1e6)));
   dpm::CouplingSettings& cs = d.coupling;
   cs.porosity_floor = dpm_table.number("porosity_floor", 0.3, config::Range::open(0.0, 1.0));
-  static constexpr std::array<std::string_view, 2> mappings{"tent", "diffused"};
-  if (dpm_table.choice("porosity_mapping", "tent", mappings) == "diffused")
+  static constexpr std::array<std::string_view, 3> mappings{"tent", "diffused", "two_grid"};
+  const std::string mapping = dpm_table.choice("porosity_mapping", "tent", mappings);
+  if (mapping == "diffused")
     cs.diffusion_length = dpm_table.number("diffusion_length", 3.0 * 2.0 * c.particles.radius.at(0), config::Range::positive());
+  if (mapping == "two_grid")
+    cs.coarsening = static_cast<int>(dpm_table.integer("coarsening", 2, config::Range::closed(2, 1000)));
   fluid::GasSolverSettings& gs = d.gas_solver;
   gs.max_outer_iterations =
       static_cast<int>(dpm_table.integer("gas_outer_iterations", gs.max_outer_iterations, config::Range::closed(1, 1000)));
@@ -144,6 +159,11 @@ DpmCase read_dpm_case(config::CaseFile& file) {
   const Box box = c.solver.domain.box;
   const fluid::Index3 n = d.gas.grid.cells;
   d.grid = d.gas.grid.dimension == 2 ? fluid::Grid::planar(box, n[0], n[2]) : fluid::Grid::box(box, n[0], n[1], n[2]);
+  for (int a = 0; a < 3; ++a)
+    if (cs.coarsening > 1 && d.grid.is_active(a) && d.grid.count(a) % cs.coarsening != 0)
+      throw Error(fmt::format("the two-grid mapping needs [grid] cells divisible by coarsening = {} (axis {} has {})",
+                              cs.coarsening, a, d.grid.count(a)),
+                  "[dpm] coarsening", "change [grid] cells or [dpm] coarsening");
   gs.density = gas.density;
   gs.viscosity = gas.viscosity;
   gs.gravity = c.solver.gravity;
@@ -197,17 +217,45 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
   };
   const auto stop_asked = [&] { return options.stop_requested && options.stop_requested->load(); };
 
-  // The settling stage: DEM alone, the gas off (a fresh run only; a checkpoint holds the settled bed).
+  // The settling stage: DEM alone, the gas off. It writes checkpoints of its own (the DEM state
+  // after a settling magic) at output.checkpoint_every of settling time and when asked to stop; a
+  // resumed run that finds one settles on from it and then goes on as a fresh run would.
+  bool resume_coupled = options.resume;
+  if (options.resume) {
+    read_checkpoint(out_dir, [&](std::istream& in) { resume_coupled = !is_settling_checkpoint(in); });
+    if (!resume_coupled)
+      read_checkpoint(out_dir, [&](std::istream& in) {
+        in.ignore(sizeof settling_magic);
+        dem_solver.load_state(in);
+      });
+  } else {
+    open_output(out_dir / "case.toml") << file.to_toml();
+  }
   std::string settle_log;
   double settle_seconds = 0.0;
-  if (!options.resume && settle_time > 0.0) {
+  if (!resume_coupled && settle_time > 0.0) {
     const long long settle_steps = std::max<long long>(1, std::llround(settle_time / c.dt));
+    const long long settle_checkpoint_steps = std::max<long long>(1, std::llround(c.output.checkpoint_every / c.dt));
+    const long long first = dem_solver.step_count();
     const auto clock = Clock::now();
-    for (long long k = 0; k < settle_steps; ++k) {
+    for (long long k = first; k < settle_steps; ++k) {
       dem_solver.step(c.dt);
-      if (stop_asked())
-        throw Error("stopped while the bed was settling (no checkpoint before the gas is on)", out_dir.string(),
-                    "run the case again from the start", ErrorKind::runtime);
+      const bool stop =
+          stop_asked() || (options.stop_after_settling_steps >= 0 && k + 1 - first >= options.stop_after_settling_steps);
+      if ((k + 1) % settle_checkpoint_steps == 0 || stop)
+        write_checkpoint(out_dir, 0, [&](std::ostream& out) {
+          out.write(settling_magic, sizeof settling_magic);
+          dem_solver.save_state(out);
+        });
+      if (stop && k + 1 < settle_steps) {
+        if (options.progress) options.progress->finish();
+        result.dem_seconds += seconds_since(clock);
+        result.time = dem_solver.time() - settle_time;  // before the gas is switched on
+        result.notes.push_back(fmt::format("stopped while the bed was settling, at {:.6g} s of {:.6g} s", dem_solver.time(),
+                                           settle_time));
+        result.wall_seconds = seconds_since(start);
+        return result;
+      }
       if (report_due())
         options.progress->report(dem_solver.time(), settle_time,
                                  fmt::format("settling: t = {:.4g} s of {:.4g} s, {} contacts", dem_solver.time(),
@@ -219,10 +267,11 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
     double v_max = 0.0;
     for (const Vec3& v : dem_solver.particles().v) v_max = std::max(v_max, norm(v));
     settle_log = fmt::format(
-        "settled for {:.6g} s ({} DEM steps, {:.1f} s wall): kinetic energy {:.4g} J, fastest particle {:.4g} m/s, "
+        "settled for {:.6g} s ({} DEM steps{}, {:.1f} s wall): kinetic energy {:.4g} J, fastest particle {:.4g} m/s, "
         "mean particle height {:.6g} m, {} contacts\n",
-        result.settle_time, settle_steps, settle_seconds, dem_solver.energies().kinetic(), v_max,
-        mean_height(dem_solver.particles(), box.lower.z), dem_solver.contact_count());
+        result.settle_time, settle_steps, first > 0 ? fmt::format(", resumed after {}", first) : std::string(),
+        settle_seconds, dem_solver.energies().kinetic(), v_max, mean_height(dem_solver.particles(), box.lower.z),
+        dem_solver.contact_count());
   }
 
   dpm::CoupledSolver solver(grid, fluid::Boundaries::fluidized_bed(inlet), d.gas_solver, cs, std::move(dem_solver), substeps);
@@ -253,7 +302,7 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
                                          s.time, e.what()));
     }
   };
-  if (options.resume) {
+  if (resume_coupled) {
     frames = read_checkpoint(out_dir, [&](std::istream& in) { solver.load_state(in); });
     step = std::llround(solver.time() / dt_gas);
     trim_log(series_file, step);
@@ -271,12 +320,11 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
       result.notes.push_back("no mixing analysis after --resume: output.formats has no \"lammps\" dumps to rebuild it from");
     }
   } else {
-    open_output(out_dir / "case.toml") << file.to_toml();
     open_output(series_file) << series_header;
   }
   auto series = open_output(series_file, std::ios::app);
-  auto log = open_output(out_dir / "log.txt", options.resume ? std::ios::app : std::ios::out);
-  if (options.resume)
+  auto log = open_output(out_dir / "log.txt", resume_coupled ? std::ios::app : std::ios::out);
+  if (resume_coupled)
     log << fmt::format("resumed at t = {:.6g} s (gas step {}) from {}\n", solver.time(), step,
                        (out_dir / "checkpoint" / "state.bin").string());
   else
@@ -285,6 +333,7 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
                        result.particles, grid.dimension, n[0], n[1], n[2], gas_case.gas.pressure, gas.density, inlet,
                        c.dt, substeps, name_of(closures::drag_models, gas_case.drag.model),
                        cs.diffusion_length > 0.0 ? fmt::format("diffused over {:.3g} m", cs.diffusion_length)
+                       : cs.coarsening > 1       ? fmt::format("two-grid, {} gas cells per coarse cell and axis", cs.coarsening)
                                                  : std::string("tent kernel"),
                        c.end)
         << settle_log << std::flush;
@@ -305,7 +354,7 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
     if (mixing_on) add_frame(s, frames - 1);
     result.output_seconds += seconds_since(clock);
   };
-  if (!options.resume) output_frame();
+  if (!resume_coupled) output_frame();
 
   const long long first_step = step;
   while (step < total) {
@@ -365,6 +414,17 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
     result.curves = std::move(mixed.curves);
     result.plot_warnings = std::move(mixed.warnings);
     result.notes.insert(result.notes.end(), mixed.notes.begin(), mixed.notes.end());
+  }
+  if (result.completed && dumps) {
+    // Snapshot images of the first, middle and last frame (a slice of 3 diameters about the
+    // mid-plane in y of a 3D bed), coloured by starting half as the mixing analysis colours them.
+    std::vector<fs::path> files;
+    for (std::uint64_t f = 0; f < frames; ++f) files.push_back(out_dir / "dump" / frame_name("particles", f, "lammpstrj"));
+    const double slab = grid.dimension == 3 ? 3.0 * 2.0 * solver.dem().particles().radius.at(0) : 0.0;
+    const std::string script =
+        io::write_snapshot_plot(out_dir / "snapshots", "particles", fmt::format("{} (CFD-DEM)", file.source_name()), files, slab);
+    if (!script.empty())
+      for (auto& w : io::run_gnuplot(out_dir / "snapshots", {script})) result.plot_warnings.push_back(std::move(w));
   }
   for (const auto& note : result.notes) log << "note: " << note << "\n";
   if (!result.curves.empty()) log << "\n" << io::mixing_summary_table(result.curves);

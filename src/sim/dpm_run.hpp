@@ -5,7 +5,8 @@
 //   [settle] time = 0          s of DEM alone (gravity, no gas) before the gas is switched on
 //   [dpm] substeps = 10        DEM steps per gas step (gas step = substeps * time.dt)
 //         porosity_floor = 0.3 lower bound of the mapped gas fraction
-//         porosity_mapping = "tent" ("diffused": Gaussian smoothing of diffusion_length = 3 d_p)
+//         porosity_mapping = "tent" ("diffused": Gaussian smoothing of diffusion_length = 3 d_p;
+//                            "two_grid": kernel D on coarse cells of coarsening = 2 gas cells per axis)
 //         gas_outer_iterations = 20, gas_outer_tolerance = 1e-6   the gas solver's outer iterations
 // The bottom is a gas distributor (inlet of gas.superficial_velocity, or u_mf(Ergun, eps 0.4, the
 // first particle's diameter and density) + gas.excess_velocity), the top an outlet, sides no-slip.
@@ -21,7 +22,10 @@
 //   vtk/particles_NNNNNN.vtp + particles.pvd, vtk/gas_NNNNNN.vtr + gas.pvd   for ParaView
 //   mixing.csv, mixing_times.csv, summary.json, plots/   the in-line mixing analysis of the
 //                        particle frames, as `bedmix mix` writes it
-//   checkpoint/state.bin the latest checkpoint (output.checkpoint_every, and when asked to stop)
+//   snapshots/particles.png (.dat, .gp)   first, middle and last frame, x-z (3D: a slice of 3 d_p),
+//                        coloured by the starting half (end of a completed run with dumps)
+//   checkpoint/state.bin the latest checkpoint (output.checkpoint_every, and when asked to stop),
+//                        also while settling (a stopped settling stage resumes from it)
 // `--resume` continues bit for bit (same number of threads); the mixing analysis is rebuilt from
 // the dumps already written.
 #include <string>

@@ -3,7 +3,10 @@
 // mixing analysis; a stopped run resumes bit for bit; misspelt keys are refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -85,34 +88,74 @@ TEST(DpmRun, WritesItsResultsFolderWithBalancedExchange) {
   EXPECT_GT(r.dem_seconds, 0.0);
   EXPECT_GT(r.gas_seconds, 0.0);
   EXPECT_GT(r.mapping_seconds, 0.0);
+  // Snapshot images: the first, middle and last frame of a slice about the mid-plane, coloured by
+  // the starting half (both colours present in the first frame).
+  const std::string dat = slurp(dir / "out/snapshots/particles.dat");
+  EXPECT_EQ(std::count(dat.begin(), dat.end(), '#'), 4) << "a header and three frames";
+  EXPECT_NE(dat.find(" 0\n"), std::string::npos);
+  EXPECT_NE(dat.find(" 1\n"), std::string::npos);
+  EXPECT_NE(slurp(dir / "out/snapshots/particles.gp").find("index 2"), std::string::npos);
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    EXPECT_TRUE(r.plot_warnings.empty()) << r.plot_warnings.front();
+    const std::string png = slurp(dir / "out/snapshots/particles.png");
+    ASSERT_GT(png.size(), 1000u);
+    EXPECT_EQ(png.substr(1, 3), "PNG");
+  }
 }
 
-TEST(DpmRun, ResumeContinuesBitForBit) {
-  test::TempDir dir("dpm-resume");
-  const std::string text = std::string(dpm_case) + "checkpoint_every = 0.0025\n[settle]\ntime = 0.002\n";
+// `text` run straight into DIR/straight, then into DIR/stopped with `stop` (a stop after some
+// steps), checked to have stopped, and resumed from DIR/stopped/case.toml; returns the resumed result.
+DpmRunResult run_stop_and_resume(const std::string& text, const test::TempDir& dir, RunOptions stop,
+                                 const std::function<void(const DpmRunResult&)>& check_stopped) {
   auto straight_file = config::CaseFile::from_string(text, "dpm.toml", dir.path());
   RunOptions straight;
   straight.out_dir = dir / "straight";
-  ASSERT_TRUE(run_dpm_case(straight_file, straight).completed);
-
+  EXPECT_TRUE(run_dpm_case(straight_file, straight).completed);
   auto stopped_file = config::CaseFile::from_string(text, "dpm.toml", dir.path());
-  RunOptions stopped;
-  stopped.out_dir = dir / "stopped";
-  stopped.stop_after_steps = 17;  // between frames and checkpoints, after the lagged pressure factor has aged
-  const DpmRunResult first = run_dpm_case(stopped_file, stopped);
-  ASSERT_FALSE(first.completed);
-  EXPECT_EQ(first.steps, 17);
-  EXPECT_FALSE(std::filesystem::exists(dir / "stopped/mixing.csv"));
-
+  stop.out_dir = dir / "stopped";
+  const DpmRunResult first = run_dpm_case(stopped_file, stop);
+  EXPECT_FALSE(first.completed);
+  check_stopped(first);
   auto resumed_file = config::CaseFile::from_file(dir / "stopped/case.toml");
   RunOptions resumed;
   resumed.out_dir = dir / "stopped";
   resumed.resume = true;
   const DpmRunResult second = run_dpm_case(resumed_file, resumed);
-  ASSERT_TRUE(second.completed);
+  EXPECT_TRUE(second.completed);
   EXPECT_EQ(second.steps, 25);
+  return second;
+}
+
+TEST(DpmRun, ResumeContinuesBitForBit) {
+  test::TempDir dir("dpm-resume");
+  RunOptions stop;
+  stop.stop_after_steps = 17;  // between frames and checkpoints, after the lagged pressure factor has aged
+  run_stop_and_resume(std::string(dpm_case) + "checkpoint_every = 0.0025\n[settle]\ntime = 0.002\n", dir, stop,
+                      [&](const DpmRunResult& first) {
+                        EXPECT_EQ(first.steps, 17);
+                        EXPECT_FALSE(std::filesystem::exists(dir / "stopped/mixing.csv"));
+                      });
   for (const char* f : {"dump/particles_000000.lammpstrj", "dump/particles_000001.lammpstrj",
                         "dump/particles_000002.lammpstrj", "vtk/gas_000002.vtr", "gas.pvd", "particles.pvd",
+                        "timeseries.csv", "mixing.csv", "mixing_times.csv"})
+    EXPECT_TRUE(slurp(dir / "straight" / f) == slurp(dir / "stopped" / f)) << f;
+}
+
+TEST(DpmRun, ResumesAStopWhileSettlingBitForBit) {
+  test::TempDir dir("dpm-resume-settling");
+  // 40 DEM steps of settling with a settling checkpoint every 10; stopped after 15.
+  RunOptions stop;
+  stop.stop_after_settling_steps = 15;
+  const DpmRunResult second = run_stop_and_resume(
+      std::string(dpm_case) + "checkpoint_every = 5e-4\n[settle]\ntime = 0.002\n", dir, stop, [&](const DpmRunResult& first) {
+        EXPECT_EQ(first.steps, 0);
+        EXPECT_NEAR(first.time, 15 * 5e-5 - 0.002, 1e-12) << "before the gas is on";
+        EXPECT_FALSE(std::filesystem::exists(dir / "stopped/timeseries.csv"));
+      });
+  EXPECT_NEAR(second.settle_time, 0.002, 1e-12);
+  EXPECT_NE(slurp(dir / "stopped/log.txt").find("40 DEM steps, resumed after 15"), std::string::npos)
+      << "settled on from the checkpoint, not from the start";
+  for (const char* f : {"dump/particles_000000.lammpstrj", "dump/particles_000002.lammpstrj", "vtk/gas_000002.vtr",
                         "timeseries.csv", "mixing.csv", "mixing_times.csv"})
     EXPECT_TRUE(slurp(dir / "straight" / f) == slurp(dir / "stopped" / f)) << f;
 }
