@@ -193,6 +193,9 @@ void scatter_in_blocks(std::size_t n, std::span<Field* const> targets, std::vect
   const std::size_t per_block = start[count];
   buffer.assign(per_block * static_cast<std::size_t>(blocks), 0.0);
   const auto block_count = static_cast<std::size_t>(blocks);
+  const auto total = static_cast<std::ptrdiff_t>(per_block);
+  // One parallel region (its barrier between the block sums and their addition): on a loaded
+  // machine every region start and barrier waits for a descheduled thread.
 #pragma omp parallel num_threads(blocks)
   {
     const int team = omp_get_num_threads();
@@ -203,15 +206,15 @@ void scatter_in_blocks(std::size_t n, std::span<Field* const> targets, std::vect
       const std::size_t first = n * sb / block_count, last = n * (sb + 1) / block_count;
       for (std::size_t p = first; p < last; ++p) add(p, data);
     }
-  }
-  const auto total = static_cast<std::ptrdiff_t>(per_block);
-#pragma omp parallel for schedule(static) num_threads(blocks)
-  for (std::ptrdiff_t q = 0; q < total; ++q) {
-    const auto i = static_cast<std::size_t>(q);
-    std::size_t t = 0;
-    while (i >= start[t + 1]) ++t;
-    double& target = targets[t]->values()[i - start[t]];
-    for (std::size_t b = 0; b < block_count; ++b) target += buffer[b * per_block + i];
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t q = 0; q < total; ++q) {
+      const auto i = static_cast<std::size_t>(q);
+      std::size_t t = 0;
+      while (i >= start[t + 1]) ++t;
+      double& target = targets[t]->values()[i - start[t]];
+      for (std::size_t b = 0; b < block_count; ++b) target += buffer[b * per_block + i];
+    }
   }
 }
 
@@ -491,38 +494,12 @@ void map_drag(const Grid& grid, const dem::ParticleStore& particles, const Parti
   pc.predicted_velocity.resize(n);
   pc.porosity.resize(n);
   const double inv_volume = 1.0 / grid.cell_volume();
-  const auto count = static_cast<std::ptrdiff_t>(n);
   const int c = ParticleStencils::cell_lattice;
   const Steps cell_steps = sample_steps(porosity.layout(), stencils.two_samples(c));
   std::array<Steps, 3> face_steps{};
   for (int a = 0; a < 3; ++a)
     if (stencils.active(a))
       face_steps[static_cast<std::size_t>(a)] = sample_steps(gas_velocity[a].layout(), stencils.two_samples(a));
-  // Per particle (independent: threads do not change a bit), then the scatter onto the faces.
-#pragma omp parallel for schedule(static) if (scatter_blocks(n) > 1)
-  for (std::ptrdiff_t q = 0; q < count; ++q) {
-    const auto p = static_cast<std::size_t>(q);
-    const double eps = gather(stencils.at(c, p), cell_steps, porosity);
-    // The particle's own volume is in its cells, so eps_s > 0; the bound guards round-off only.
-    const double solids = std::max(1.0 - eps, 1e-12);
-    Vec3 u{};
-    for (int a = 0; a < 3; ++a)
-      if (stencils.active(a))
-        u[static_cast<std::size_t>(a)] = gather(stencils.at(a, p), face_steps[static_cast<std::size_t>(a)], gas_velocity[a]);
-    Vec3 v = particles.v[p];
-    if (grid.dimension == 2) v.y = 0.0;
-    const double diameter = 2.0 * particles.radius[p];
-    const double beta = closures::drag_coefficient(law, solids, settings.gas_density, norm(u - v),
-                                                   settings.gas_viscosity, diameter);
-    // Eq 5's drag V_i beta / eps_s (u - v_i), made implicit in v_i over the gas step.
-    const double k = sphere_volume(particles.radius[p]) * beta / solids;
-    const double m = particles.mass[p];
-    Vec3 predicted = particles.v[p] + dt * gravity;
-    if (!other_force.empty()) predicted += (dt / m) * other_force[p];
-    pc.coefficient[p] = k / (1.0 + dt * k / m);
-    pc.predicted_velocity[p] = predicted;
-    pc.porosity[p] = eps;
-  }
   std::array<Field*, 6> targets{};
   std::array<int, 6> target_axis{};
   std::size_t t = 0;
@@ -533,13 +510,37 @@ void map_drag(const Grid& grid, const dem::ParticleStore& particles, const Parti
     targets[t] = &out.drag_times_solids_velocity[a];
     target_axis[t++] = a;
   }
+  // Per particle its coefficient and predicted velocity (independent of the others), then its
+  // share of the face sums, in the same pass (one parallel region).
   scatter_in_blocks(n, std::span<Field* const>(targets.data(), t), stencils.scatter_buffer(),
                     [&](std::size_t p, const auto& data) {
-                      const double k_cell = pc.coefficient[p] * inv_volume;
+                      const double eps = gather(stencils.at(c, p), cell_steps, porosity);
+                      // The particle's own volume is in its cells, so eps_s > 0; the bound guards round-off only.
+                      const double solids = std::max(1.0 - eps, 1e-12);
+                      Vec3 u{};
+                      for (int a = 0; a < 3; ++a)
+                        if (stencils.active(a))
+                          u[static_cast<std::size_t>(a)] =
+                              gather(stencils.at(a, p), face_steps[static_cast<std::size_t>(a)], gas_velocity[a]);
+                      Vec3 v = particles.v[p];
+                      if (grid.dimension == 2) v.y = 0.0;
+                      const double diameter = 2.0 * particles.radius[p];
+                      const double beta = closures::drag_coefficient(law, solids, settings.gas_density, norm(u - v),
+                                                                     settings.gas_viscosity, diameter);
+                      // Eq 5's drag V_i beta / eps_s (u - v_i), made implicit in v_i over the gas step.
+                      const double k = sphere_volume(particles.radius[p]) * beta / solids;
+                      const double m = particles.mass[p];
+                      Vec3 predicted = particles.v[p] + dt * gravity;
+                      if (!other_force.empty()) predicted += (dt / m) * other_force[p];
+                      const double coefficient = k / (1.0 + dt * k / m);
+                      pc.coefficient[p] = coefficient;
+                      pc.predicted_velocity[p] = predicted;
+                      pc.porosity[p] = eps;
+                      const double k_cell = coefficient * inv_volume;
                       for (std::size_t e = 0; e < t; e += 2) {
                         const int a = target_axis[e];
                         const auto sa = static_cast<std::size_t>(a);
-                        const double kv_cell = k_cell * pc.predicted_velocity[p][sa];
+                        const double kv_cell = k_cell * predicted[sa];
                         const Stencil& st = stencils.at(a, p);
                         const std::ptrdiff_t offset = targets[e]->layout().index(st.lower);
                         double* drag = data[e] + offset;
