@@ -160,6 +160,32 @@ TEST(DpmRun, ResumesAStopWhileSettlingBitForBit) {
     EXPECT_TRUE(slurp(dir / "straight" / f) == slurp(dir / "stopped" / f)) << f;
 }
 
+// The test case with more [dpm] keys.
+std::string with_dpm_keys(const std::string& keys) {
+  std::string text = dpm_case;
+  const std::string anchor = "substeps = 4\n";
+  return text.replace(text.find(anchor), anchor.size(), anchor + keys);
+}
+
+TEST(DpmRun, RunsTheTwoGridMappingAndChecksItsGrid) {
+  test::TempDir dir("dpm-two-grid");
+  auto three = config::CaseFile::from_string(with_dpm_keys("porosity_mapping = \"two_grid\"\ncoarsening = 3\n"),
+                                             "dpm.toml", dir.path());
+  EXPECT_THROW(read_dpm_case(three), Error) << "4 x 4 x 12 cells are not divisible by 3";
+  auto file = config::CaseFile::from_string(with_dpm_keys("porosity_mapping = \"two_grid\"\n"), "dpm.toml", dir.path());
+  EXPECT_EQ(read_dpm_case(file).coupling.coarsening, 2);
+  auto run_file = config::CaseFile::from_string(with_dpm_keys("porosity_mapping = \"two_grid\"\n"), "dpm.toml", dir.path());
+  RunOptions options;
+  options.out_dir = dir / "out";
+  const DpmRunResult r = run_dpm_case(run_file, options);
+  EXPECT_TRUE(r.completed);
+  EXPECT_NE(slurp(dir / "out/log.txt").find("two-grid, 2 gas cells per coarse cell"), std::string::npos);
+  std::ifstream series(dir / "out/timeseries.csv");
+  std::string line;
+  std::getline(series, line);
+  while (std::getline(series, line)) EXPECT_LT(std::stod(line.substr(line.rfind(',') + 1)), 1e-12) << line;
+}
+
 TEST(DpmRun, RefusesAMisspeltKey) {
   test::TempDir dir("dpm-run-bad");
   const std::string text = std::string(dpm_case) + "substep = 3\n";
