@@ -1,5 +1,6 @@
 #include "dpm/coupled_solver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -102,13 +103,38 @@ CoupledStepReport CoupledSolver::step(double dt) {
   report.mapping_cpu_seconds += cpu_now() - cpu;
   clock = Clock::now();
   cpu = cpu_now();
+  const long long builds = dem_.rebuild_count();
+  if (ids_before_.size() != n) ids_before_.resize(n);
+  std::copy(particles.id.begin(), particles.id.end(), ids_before_.begin());
   dem_.advance(dt, substeps_);
   report.dem_seconds = seconds_since(clock);
   report.dem_cpu_seconds = cpu_now() - cpu;
+  // The DEM reorders its particles by cell now and then (at a list build): the per-particle forces
+  // kept for the next step's prediction v~ follow them (matched by id).
+  if (dem_.rebuild_count() != builds && !std::equal(ids_before_.begin(), ids_before_.end(), particles.id.begin()))
+    follow_reordering();
   std::swap(porosity_, porosity_new_);
   time_ += dt;
   report.time = time_;
   return report;
+}
+
+void CoupledSolver::follow_reordering() {
+  const std::vector<std::int64_t>& ids = dem_.particles().id;
+  std::vector<std::pair<std::int64_t, std::size_t>> old_slot(ids_before_.size());
+  for (std::size_t k = 0; k < ids_before_.size(); ++k) old_slot[k] = {ids_before_[k], k};
+  std::sort(old_slot.begin(), old_slot.end());
+  std::vector<Vec3> pressure(ids.size()), drag(ids.size());
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const auto it = std::lower_bound(old_slot.begin(), old_slot.end(), std::pair{ids[k], std::size_t{0}});
+    if (it == old_slot.end() || it->first != ids[k])
+      throw Error("particle " + std::to_string(ids[k]) + " appeared during a DEM step", "CFD-DEM coupling",
+                  "particles must not be added or removed inside CoupledSolver::step", ErrorKind::runtime);
+    if (it->second < pressure_force_.size()) pressure[k] = pressure_force_[it->second];
+    if (it->second < drag_force_.size()) drag[k] = drag_force_[it->second];
+  }
+  pressure_force_.swap(pressure);
+  drag_force_.swap(drag);
 }
 
 void CoupledSolver::set_inlet_velocity(double superficial_velocity) {

@@ -14,6 +14,7 @@
 // The drag impulse the particles receive over the step equals minus the gas sink to round-off.
 // The bottom of the domain is a gas distributor (the gas boundary an inlet, the DEM box face a
 // wall), set up by the caller's Boundaries and dem::Domain.
+#include <cstdint>
 #include <iosfwd>
 #include <vector>
 
@@ -60,7 +61,10 @@ class CoupledSolver {
   const fluid::Grid& grid() const { return grid_; }
   const fluid::Boundaries& boundaries() const { return boundaries_; }
   const ParticleCoupling& particle_coupling() const { return last_.particles; }
+  /// The drag and pressure forces of the last step per particle slot, N (they follow the DEM's
+  /// reordering of its particles: their sum is ParticleStore::external_force).
   const std::vector<Vec3>& drag_forces() const { return drag_force_; }
+  const std::vector<Vec3>& pressure_forces() const { return pressure_force_; }
   double time() const { return time_; }
 
   /// The whole dynamic state (DEM, gas fields, the gas solver's lagged factor, the previous
@@ -70,6 +74,9 @@ class CoupledSolver {
   void load_state(std::istream& in);
 
  private:
+  // Reorders pressure_force_ and drag_force_ after the DEM reordered its particles.
+  void follow_reordering();
+
   fluid::Grid grid_;
   fluid::Boundaries boundaries_;
   CouplingSettings coupling_;
@@ -82,6 +89,7 @@ class CoupledSolver {
   ParticleStencils stencils_;
   fluid::Field porosity_new_;
   std::vector<Vec3> other_force_;
+  std::vector<std::int64_t> ids_before_;  // the particle order before the DEM sub-steps
   DragFields last_;
   std::vector<Vec3> drag_force_;
   std::vector<Vec3> pressure_force_;

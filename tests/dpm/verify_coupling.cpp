@@ -158,6 +158,7 @@ TEST(CoupledRun, MomentumExchangedBalancesToRoundOff) {
   ds.domain.box = box;
   ds.particle_contact = {7.0, 0.9, 0.4, 0.3};
   ds.wall_contact = {7.0, 0.9, 0.4, 0.3};
+  ds.sort_every = 1;  // the DEM reorders its particles at every list build
   dem::ParticleStore store;
   Rng rng(5);  // a loose lattice (no overlaps) with random velocities
   std::int64_t id = 0;
@@ -169,8 +170,15 @@ TEST(CoupledRun, MomentumExchangedBalancesToRoundOff) {
   CoupledSolver solver(grid, fluid::Boundaries::fluidized_bed(0.3), gs, cs, dem::Solver(ds, std::move(store)), 20);
   double worst = 0.0;
   Vec3 total_particles{}, total_gas{};
+  int reorders = 0;
   for (int n = 0; n < 40; ++n) {
+    const std::vector<std::int64_t> ids = solver.dem().particles().id;
     const CoupledStepReport r = solver.step(2e-4);
+    // The forces kept for the next step's prediction follow the particles when the DEM reorders.
+    const dem::ParticleStore& p = solver.dem().particles();
+    reorders += ids != p.id ? 1 : 0;
+    for (std::size_t k = 0; k < p.size(); ++k)
+      ASSERT_EQ(norm(solver.drag_forces()[k] + solver.pressure_forces()[k] - p.external_force[k]), 0.0) << n << " " << k;
     double scale = 0.0;
     for (const Vec3& f : solver.drag_forces()) scale += norm(f);
     ASSERT_GT(scale, 0.0);
@@ -182,6 +190,7 @@ TEST(CoupledRun, MomentumExchangedBalancesToRoundOff) {
               "from gas (%.3e, %.3e, %.3e) N s\n",
               worst, total_particles.x, total_particles.y, total_particles.z, total_gas.x, total_gas.y, total_gas.z);
   EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(reorders, 0) << "the check above needs the DEM to have reordered its particles";
 }
 
 }  // namespace
