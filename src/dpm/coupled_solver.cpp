@@ -1,9 +1,11 @@
 #include "dpm/coupled_solver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <ctime>
 #include <istream>
 #include <ostream>
 #include <string>
@@ -17,6 +19,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double cpu_now() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 constexpr char checkpoint_magic[8] = {'B', 'M', 'D', 'P', 'M', '0', '0', '1'};
 
@@ -51,7 +58,8 @@ CoupledSolver::CoupledSolver(const fluid::Grid& grid, const fluid::Boundaries& b
       std::abs(gas.viscosity - coupling.gas_viscosity) > 1e-12 * gas.viscosity)
     throw Error("the gas solver and the coupling use different gas properties", "[dpm]",
                 "give both the same density and viscosity");
-  porosity_ = map_porosity(grid_, boundaries_, dem_.particles(), coupling_.porosity_floor, coupling_.diffusion_length);
+  stencils_.compute(grid_, boundaries_, dem_.particles());
+  map_porosity(grid_, boundaries_, dem_.particles(), stencils_, coupling_, porosity_);
 }
 
 CoupledStepReport CoupledSolver::step(double dt) {
@@ -61,23 +69,30 @@ CoupledStepReport CoupledSolver::step(double dt) {
   const std::size_t n = particles.size();
   CoupledStepReport report;
   auto clock = Clock::now();
-  fluid::Field porosity_new = map_porosity(grid_, boundaries_, particles, coupling_.porosity_floor, coupling_.diffusion_length);
+  double cpu = cpu_now();
+  // Kernel D of every particle once per gas step: the positions do not move until the DEM sub-steps.
+  stencils_.compute(grid_, boundaries_, particles);
+  map_porosity(grid_, boundaries_, particles, stencils_, coupling_, porosity_new_);
 
-  std::vector<Vec3> other(n);
+  other_force_.resize(n);
   for (std::size_t p = 0; p < n; ++p) {
-    other[p] = p < particles.force.size() ? particles.force[p] : Vec3{};
-    if (p < pressure_force_.size()) other[p] += pressure_force_[p];
+    other_force_[p] = p < particles.force.size() ? particles.force[p] : Vec3{};
+    if (p < pressure_force_.size()) other_force_[p] += pressure_force_[p];
   }
-  last_ = map_drag(grid_, boundaries_, particles, porosity_new, state_.velocity, dem_.settings().gravity, other, dt,
-                   coupling_);
-  const fluid::PhaseCoupling phase{&porosity_, &porosity_new, &last_.drag, &last_.drag_times_solids_velocity};
+  map_drag(grid_, particles, stencils_, porosity_new_, state_.velocity, dem_.settings().gravity, other_force_, dt,
+           coupling_, last_);
+  const fluid::PhaseCoupling phase{&porosity_, &porosity_new_, &last_.drag, &last_.drag_times_solids_velocity};
   report.mapping_seconds = seconds_since(clock);
+  report.mapping_cpu_seconds = cpu_now() - cpu;
   clock = Clock::now();
+  cpu = cpu_now();
   report.gas = gas_.step(state_, phase, dt, time_);
   report.gas_seconds = seconds_since(clock);
+  report.gas_cpu_seconds = cpu_now() - cpu;
   clock = Clock::now();
+  cpu = cpu_now();
 
-  particle_forces(grid_, boundaries_, particles, state_, last_.particles, drag_force_, pressure_force_);
+  particle_forces(grid_, particles, stencils_, state_, last_.particles, drag_force_, pressure_force_);
   for (std::size_t p = 0; p < n; ++p) {
     particles.external_force[p] = drag_force_[p] + pressure_force_[p];
     report.drag_on_particles += drag_force_[p];
@@ -85,13 +100,41 @@ CoupledStepReport CoupledSolver::step(double dt) {
   report.gas_drag_sink =
       gas_drag_sink(grid_, boundaries_, last_.drag, last_.drag_times_solids_velocity, state_.velocity);
   report.mapping_seconds += seconds_since(clock);
+  report.mapping_cpu_seconds += cpu_now() - cpu;
   clock = Clock::now();
+  cpu = cpu_now();
+  const long long builds = dem_.rebuild_count();
+  if (ids_before_.size() != n) ids_before_.resize(n);
+  std::copy(particles.id.begin(), particles.id.end(), ids_before_.begin());
   dem_.advance(dt, substeps_);
   report.dem_seconds = seconds_since(clock);
-  porosity_ = std::move(porosity_new);
+  report.dem_cpu_seconds = cpu_now() - cpu;
+  // The DEM reorders its particles by cell now and then (at a list build): the per-particle forces
+  // kept for the next step's prediction v~ follow them (matched by id).
+  if (dem_.rebuild_count() != builds && !std::equal(ids_before_.begin(), ids_before_.end(), particles.id.begin()))
+    follow_reordering();
+  std::swap(porosity_, porosity_new_);
   time_ += dt;
   report.time = time_;
   return report;
+}
+
+void CoupledSolver::follow_reordering() {
+  const std::vector<std::int64_t>& ids = dem_.particles().id;
+  std::vector<std::pair<std::int64_t, std::size_t>> old_slot(ids_before_.size());
+  for (std::size_t k = 0; k < ids_before_.size(); ++k) old_slot[k] = {ids_before_[k], k};
+  std::sort(old_slot.begin(), old_slot.end());
+  std::vector<Vec3> pressure(ids.size()), drag(ids.size());
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const auto it = std::lower_bound(old_slot.begin(), old_slot.end(), std::pair{ids[k], std::size_t{0}});
+    if (it == old_slot.end() || it->first != ids[k])
+      throw Error("particle " + std::to_string(ids[k]) + " appeared during a DEM step", "CFD-DEM coupling",
+                  "particles must not be added or removed inside CoupledSolver::step", ErrorKind::runtime);
+    if (it->second < pressure_force_.size()) pressure[k] = pressure_force_[it->second];
+    if (it->second < drag_force_.size()) drag[k] = drag_force_[it->second];
+  }
+  pressure_force_.swap(pressure);
+  drag_force_.swap(drag);
 }
 
 void CoupledSolver::set_inlet_velocity(double superficial_velocity) {
