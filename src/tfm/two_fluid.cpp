@@ -1,7 +1,6 @@
 #include "tfm/two_fluid.hpp"
 
 #include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseLU>
 #include <algorithm>
@@ -13,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "tfm/banded.hpp"
 
 namespace bedmix::tfm {
 namespace {
@@ -88,15 +88,25 @@ struct TwoFluidSolver::Impl {
   // per cell, current iterate
   std::vector<double> solids_pressure, pressure_slope, shear_visc, bulk_visc, conductivity, g0, div_v, beta_cell;
   std::vector<double> theta_iter;
+  std::array<std::vector<double>, 3> centre_velocity;  // update_centres
   // per face
   std::array<std::vector<double>, 3> beta, uhat, vhat, dg, ds, cg, cs, face_mu;
+  // transverse_gas[a][b][face of a]: component b of the gas (solids) velocity averaged to the faces
+  // normal to a (b != a), of the iterate the closures, drag and momentum of this outer iteration use
+  std::array<std::array<std::vector<double>, 3>, 3> transverse_gas, transverse_solids;
 
-  Eigen::SparseMatrix<double> pmat, amat;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> pressure_solver;
+  // Pressure and granular temperature: direct LU inside the band (tfm/banded.hpp), assembled in place.
+  BandedMatrix pressure_matrix, temperature_matrix;
+  std::vector<double> band_rhs, band_solution;
+  // Solids fraction: BiCGSTAB on a sparse matrix whose pattern (every cell's diagonal and its
+  // neighbours across interior faces) is built once; each assembly rewrites the values in place at
+  // the slots recorded here.
+  Eigen::SparseMatrix<double> amat;
+  std::vector<Eigen::Index> diag_slot;
+  std::array<std::vector<std::array<Eigen::Index, 4>>, 3> face_slot;  // (l,l), (r,r), (l,r), (r,l)
   Eigen::SparseLU<Eigen::SparseMatrix<double>> fraction_solver;
   Eigen::BiCGSTAB<Eigen::SparseMatrix<double>, Eigen::DiagonalPreconditioner<double>> fraction_iterative;
-  bool pressure_pattern = false, fraction_pattern = false;
-  std::vector<Eigen::Triplet<double>> triplets;
+  bool fraction_pattern = false;
 
   Impl(const fluid::Grid& g, const TwoFluidSettings& settings) : grid(g), s(settings) {
     s.validate("two-fluid settings");
@@ -116,6 +126,51 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       for (auto* v : {&beta, &uhat, &vhat, &dg, &ds, &cg, &cs, &face_mu}) (*v)[sa].assign(nface[sa], 0.0);
+      for (int b : axes)
+        if (b != a) {
+          transverse_gas[sa][static_cast<std::size_t>(b)].assign(nface[sa], 0.0);
+          transverse_solids[sa][static_cast<std::size_t>(b)].assign(nface[sa], 0.0);
+        }
+    }
+    // the half-bandwidth: the largest index stride of an active axis
+    std::size_t band = 1;
+    for (int a : axes) band = std::max(band, a == 0 ? std::size_t{1} : a == 1 ? static_cast<std::size_t>(n[0]) : static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]));
+    pressure_matrix = BandedMatrix(ncell, band);
+    temperature_matrix = BandedMatrix(ncell, band);
+    band_rhs.assign(ncell, 0.0);
+    band_solution.assign(ncell, 0.0);
+    build_fraction_pattern();
+  }
+
+  void build_fraction_pattern() {
+    const auto N = static_cast<Eigen::Index>(ncell);
+    std::vector<Eigen::Triplet<double>> t;
+    for (Eigen::Index i = 0; i < N; ++i) t.emplace_back(i, i, 1.0);
+    for (int a : axes)
+      faces_of(a, [&](const Index3& f) {
+        if (boundary_face(a, f)) return;
+        const auto pl = static_cast<Eigen::Index>(cell(f - fluid::unit_index(a))), pr = static_cast<Eigen::Index>(cell(f));
+        t.emplace_back(pl, pr, 1.0);
+        t.emplace_back(pr, pl, 1.0);
+      });
+    amat.resize(N, N);
+    amat.setFromTriplets(t.begin(), t.end());
+    amat.makeCompressed();
+    const auto slot = [&](Eigen::Index row, Eigen::Index col) {
+      const int* first = amat.innerIndexPtr() + amat.outerIndexPtr()[col];
+      const int* last = amat.innerIndexPtr() + amat.outerIndexPtr()[col + 1];
+      return static_cast<Eigen::Index>(std::lower_bound(first, last, static_cast<int>(row)) - amat.innerIndexPtr());
+    };
+    diag_slot.resize(ncell);
+    for (Eigen::Index i = 0; i < N; ++i) diag_slot[static_cast<std::size_t>(i)] = slot(i, i);
+    for (int a : axes) {
+      const auto sa = static_cast<std::size_t>(a);
+      face_slot[sa].assign(nface[sa], {0, 0, 0, 0});
+      faces_of(a, [&](const Index3& f) {
+        if (boundary_face(a, f)) return;
+        const auto pl = static_cast<Eigen::Index>(cell(f - fluid::unit_index(a))), pr = static_cast<Eigen::Index>(cell(f));
+        face_slot[sa][face(a, f)] = {slot(pl, pl), slot(pr, pr), slot(pl, pr), slot(pr, pl)};
+      });
     }
   }
 
@@ -138,6 +193,26 @@ struct TwoFluidSolver::Impl {
     return fmt::format("cell ({}, {}, {}) at ({:.4g}, {:.4g}, {:.4g}) m", c[0], c[1], c[2], x.x, x.y, x.z);
   }
 
+  // The loops below over faces or cells whose bodies write only their own element run on OpenMP
+  // threads (static schedule; each element's arithmetic is the same whatever the thread count, so
+  // the results do not depend on it). Bodies must not throw.
+  template <class F>
+  void parallel_faces_of(int a, F&& f) const {
+    auto m = n;
+    m[static_cast<std::size_t>(a)] += 1;
+    const long mx = m[0], my = m[1], total = mx * my * m[2];
+#pragma omp parallel for schedule(static) if (total >= 1024)
+    for (long idx = 0; idx < total; ++idx)
+      f(Index3{static_cast<int>(idx % mx), static_cast<int>((idx / mx) % my), static_cast<int>(idx / (mx * my))});
+  }
+  template <class F>
+  void parallel_cells(F&& f) const {
+    const long mx = n[0], my = n[1], total = mx * my * n[2];
+#pragma omp parallel for schedule(static) if (total >= 1024)
+    for (long idx = 0; idx < total; ++idx)
+      f(Index3{static_cast<int>(idx % mx), static_cast<int>((idx / mx) % my), static_cast<int>(idx / (mx * my))});
+  }
+
   template <class F>
   void faces_of(int a, F&& f) const {
     auto m = n;
@@ -158,14 +233,23 @@ struct TwoFluidSolver::Impl {
            s.frictional_pressure(s.frictional, es, s.solids.max_packing);
   }
 
+  // centre_velocity[a][cell]: the mean of the cell's two faces of solids velocity component a
+  void update_centres(const TwoFluidState& st) {
+    for (int a : axes) {
+      const auto sa = static_cast<std::size_t>(a);
+      auto& out = centre_velocity[sa];
+      out.resize(ncell);
+      const auto& v = st.solids_velocity[sa];
+      fluid::for_each_cell(grid, [&](const Index3& p) { out[cell(p)] = 0.5 * (v[face(a, p)] + v[face(a, p + fluid::unit_index(a))]); });
+    }
+  }
+
   closures::StrainRate strain_rate(const TwoFluidState& st, const Index3& c) const {
     // Normal rates from the faces of the cell, shear rates from cell-centred velocities (central
     // differences inside, one-sided next to the boundary).
     std::array<std::array<double, 3>, 3> grad{};  // grad[a][b] = d v_a / d x_b
-    auto centre_v = [&](int a, const Index3& p) {
-      const auto& v = st.solids_velocity[static_cast<std::size_t>(a)];
-      return 0.5 * (v[face(a, p)] + v[face(a, p + fluid::unit_index(a))]);
-    };
+    // cell-centred velocities of `st` (update_centres(st) first)
+    auto centre_v = [&](int a, const Index3& p) { return centre_velocity[static_cast<std::size_t>(a)][cell(p)]; };
     for (int a : axes) {
       for (int b : axes) {
         if (a == b) {
@@ -195,7 +279,8 @@ struct TwoFluidSolver::Impl {
 
   void update_closures(const TwoFluidState& st) {
     const auto& mat = s.solids;
-    fluid::for_each_cell(grid, [&](const Index3& c) {
+    update_centres(st);
+    parallel_cells([&](const Index3& c) {
       const std::size_t p = cell(c);
       const double es = std::max(st.solids_fraction[p], 0.0);
       const double theta = st.granular_temperature[p];
@@ -253,18 +338,25 @@ struct TwoFluidSolver::Impl {
     return used > 0 ? sum / used : 0.0;
   }
 
+  // beta on the faces, and the transverse velocity averages there (kept for momentum())
   void update_drag(const TwoFluidState& st) {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      faces_of(a, [&](const Index3& f) {
+      parallel_faces_of(a, [&](const Index3& f) {
         const double es = std::clamp(face_solids_fraction(st, a, f), 0.0, s.solids.max_packing);
+        const std::size_t fi = face(a, f);
         double slip2 = 0.0;
         for (int b : axes) {
-          const double du = b == a ? st.gas_velocity[sa][face(a, f)] - st.solids_velocity[sa][face(a, f)]
-                                   : transverse(st.gas_velocity, a, b, f) - transverse(st.solids_velocity, a, b, f);
+          const auto sb = static_cast<std::size_t>(b);
+          if (b != a) {
+            transverse_gas[sa][sb][fi] = transverse(st.gas_velocity, a, b, f);
+            transverse_solids[sa][sb][fi] = transverse(st.solids_velocity, a, b, f);
+          }
+          const double du = b == a ? st.gas_velocity[sa][fi] - st.solids_velocity[sa][fi]
+                                   : transverse_gas[sa][sb][fi] - transverse_solids[sa][sb][fi];
           slip2 += du * du;
         }
-        beta[sa][face(a, f)] = es > 1.0e-12 ? closures::drag_coefficient(s.drag, es, s.gas_density, std::sqrt(slip2),
+        beta[sa][fi] = es > 1.0e-12 ? closures::drag_coefficient(s.drag, es, s.gas_density, std::sqrt(slip2),
                                                                           s.gas_viscosity, s.solids.particle_diameter)
                                             : 0.0;
       });
@@ -295,7 +387,7 @@ struct TwoFluidSolver::Impl {
       const auto sa = static_cast<std::size_t>(a);
       const double ha = h(a);
       const double g_a = s.gravity[a];
-      faces_of(a, [&](const Index3& f) {
+      parallel_faces_of(a, [&](const Index3& f) {
         const std::size_t fi = face(a, f);
         const bool outlet = outlet_face(a, f);
         if (boundary_face(a, f) && !outlet) {
@@ -321,8 +413,9 @@ struct TwoFluidSolver::Impl {
         const auto& us = st.solids_velocity[sa];
         for (int b : axes) {
           const double hb = h(b);
-          const double wg = b == a ? ug[fi] : transverse(st.gas_velocity, a, b, f);
-          const double ws = b == a ? us[fi] : transverse(st.solids_velocity, a, b, f);
+          const auto sb = static_cast<std::size_t>(b);
+          const double wg = b == a ? ug[fi] : transverse_gas[sa][sb][fi];
+          const double ws = b == a ? us[fi] : transverse_solids[sa][sb][fi];
           for (int side = 0; side < 2; ++side) {
             const Index3 nb = side == 0 ? f - fluid::unit_index(b) : f + fluid::unit_index(b);
             const int pos = along(nb, b);
@@ -418,9 +511,9 @@ struct TwoFluidSolver::Impl {
 
   // --- step 3: pressure from the divergence-free mixture volume flux ---
   void solve_pressure(TwoFluidState& st) {
-    const auto N = static_cast<Eigen::Index>(ncell);
-    triplets.clear();
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(N);
+    pressure_matrix.clear();
+    std::vector<double>& rhs = band_rhs;
+    std::fill(rhs.begin(), rhs.end(), 0.0);
     const double U = s.superficial_velocity;
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
@@ -430,7 +523,7 @@ struct TwoFluidSolver::Impl {
         const Index3 l = f - fluid::unit_index(a);
         const bool hl = inside(l), hr = inside(f);
         if (inlet_face(a, f)) {
-          rhs[static_cast<Eigen::Index>(cell(f))] += U * A;  // inflow into the bottom cell
+          rhs[cell(f)] += U * A;  // inflow into the bottom cell
           return;
         }
         if (boundary_face(a, f) && !outlet_face(a, f)) return;
@@ -439,34 +532,27 @@ struct TwoFluidSolver::Impl {
         const double flux_hat = A * ((1.0 - es_g) * uhat[sa][fi] + es_s * vhat[sa][fi]);
         if (outlet_face(a, f)) {
           const double K = A * ((1.0 - es_g) * dg[sa][fi]) / (0.5 * ha);
-          const auto p = static_cast<Eigen::Index>(cell(l));
-          triplets.emplace_back(p, p, K);
+          const std::size_t p = cell(l);
+          pressure_matrix.add(p, p, K);
           rhs[p] -= flux_hat;  // outward from l; p_out = 0
           return;
         }
         const double K = A * ((1.0 - es_g) * dg[sa][fi] + es_s * ds[sa][fi]) / ha;
-        const auto pl = static_cast<Eigen::Index>(cell(l)), pr = static_cast<Eigen::Index>(cell(f));
+        const std::size_t pl = cell(l), pr = cell(f);
         (void)hl;
         (void)hr;
-        triplets.emplace_back(pl, pl, K);
-        triplets.emplace_back(pr, pr, K);
-        triplets.emplace_back(pl, pr, -K);
-        triplets.emplace_back(pr, pl, -K);
+        pressure_matrix.add(pl, pl, K);
+        pressure_matrix.add(pr, pr, K);
+        pressure_matrix.add(pl, pr, -K);
+        pressure_matrix.add(pr, pl, -K);
         rhs[pl] -= flux_hat;
         rhs[pr] += flux_hat;
       });
     }
-    pmat.resize(N, N);
-    pmat.setFromTriplets(triplets.begin(), triplets.end());
-    if (!pressure_pattern) {
-      pressure_solver.analyzePattern(pmat);
-      pressure_pattern = true;
-    }
-    pressure_solver.factorize(pmat);
-    if (pressure_solver.info() != Eigen::Success)
+    // symmetric positive definite: L D L^T from the lower half of the band
+    if (!pressure_matrix.factorize_symmetric())
       throw StepFailure{"pressure equation (factorisation failed)", "the whole grid", 0.0};
-    const Eigen::VectorXd p = pressure_solver.solve(rhs);
-    for (std::size_t i = 0; i < ncell; ++i) st.pressure[i] = p[static_cast<Eigen::Index>(i)];
+    pressure_matrix.solve_symmetric(rhs, st.pressure);
     // corrected velocities
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
@@ -495,11 +581,12 @@ struct TwoFluidSolver::Impl {
   // --- step 4: solids continuity (7), implicit upwind, with the solids-pressure correction ---
   double solve_solids_fraction(const TwoFluidState& old, TwoFluidState& st, double& redistributed) {
     const auto N = static_cast<Eigen::Index>(ncell);
-    triplets.clear();
     Eigen::VectorXd rhs(N);
     const double V = volume;
+    double* values = amat.valuePtr();
+    std::fill(values, values + amat.nonZeros(), 0.0);
     for (std::size_t i = 0; i < ncell; ++i) {
-      triplets.emplace_back(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i), V / step_dt);
+      values[diag_slot[i]] += V / step_dt;
       rhs[static_cast<Eigen::Index>(i)] = V / step_dt * old.solids_fraction[i];
     }
     const std::vector<double> previous = st.solids_fraction;
@@ -516,11 +603,11 @@ struct TwoFluidSolver::Impl {
         const double v = st.solids_velocity[sa][fi];
         const double F = A * v;
         // upwind convection: from l to r if v > 0
-        // (every entry written, zero or not, so that the sparsity pattern is the same each time)
-        triplets.emplace_back(pl, pl, std::max(F, 0.0));
-        triplets.emplace_back(pr, pl, -std::max(F, 0.0));
-        triplets.emplace_back(pr, pr, std::max(-F, 0.0));
-        triplets.emplace_back(pl, pr, -std::max(-F, 0.0));
+        const auto& slot = face_slot[sa][fi];  // (l,l), (r,r), (l,r), (r,l)
+        values[slot[0]] += std::max(F, 0.0);
+        values[slot[3]] += -std::max(F, 0.0);
+        values[slot[1]] += std::max(-F, 0.0);
+        values[slot[2]] += -std::max(-F, 0.0);
         // TVD part of the flux by deferred correction (from the last iterate)
         const double tvd_flux = F * limited_correction(previous, a, f, v);
         rhs[pl] -= tvd_flux;
@@ -530,18 +617,16 @@ struct TwoFluidSolver::Impl {
         const double D = A * es_f * cs[sa][fi] * slope / ha;
         diffusion[sa][fi] = D;
         {
-          triplets.emplace_back(pl, pl, D);
-          triplets.emplace_back(pr, pr, D);
-          triplets.emplace_back(pl, pr, -D);
-          triplets.emplace_back(pr, pl, -D);
+          values[slot[0]] += D;
+          values[slot[1]] += D;
+          values[slot[2]] += -D;
+          values[slot[3]] += -D;
           const double explicit_flux = D * (previous[cell(f)] - previous[cell(l)]);  // from r to l
           rhs[pl] += -explicit_flux;
           rhs[pr] += explicit_flux;
         }
       });
     }
-    amat.resize(N, N);
-    amat.setFromTriplets(triplets.begin(), triplets.end());
     // BiCGSTAB from the last iterate (the matrix is strongly diagonal at these time steps); a
     // direct LU only if it does not converge.
     Eigen::VectorXd guess(N);
@@ -650,6 +735,7 @@ struct TwoFluidSolver::Impl {
   void granular_temperature(const TwoFluidState& old, TwoFluidState& st) {
     const auto& mat = s.solids;
     const double tmin = s.min_granular_temperature;
+    update_centres(st);
     if (s.granular_temperature_model == GranularTemperatureModel::algebraic) {
       fluid::for_each_cell(grid, [&](const Index3& c) {
         const std::size_t p = cell(c);
@@ -663,13 +749,11 @@ struct TwoFluidSolver::Impl {
       });
       return;
     }
-    const auto N = static_cast<Eigen::Index>(ncell);
-    triplets.clear();
-    Eigen::VectorXd rhs(N);
+    temperature_matrix.clear();
+    std::vector<double>& rhs = band_rhs;
     const double V = volume, rho_s = mat.particle_density;
-    fluid::for_each_cell(grid, [&](const Index3& c) {
+    parallel_cells([&](const Index3& c) {  // each cell writes its own row
       const std::size_t p = cell(c);
-      const auto P = static_cast<Eigen::Index>(p);
       const double es = std::max(st.solids_fraction[p], 0.0);
       const double es_in = std::max(es, tiny_solids);
       const double theta = std::max(old.granular_temperature[p], tmin);
@@ -703,28 +787,18 @@ struct TwoFluidSolver::Impl {
           const double kap = 0.5 * (conductivity[p] + conductivity[cell(nb)]);
           const double cond = kap * V / (ha * ha);
           diag += conv + cond;
-          triplets.emplace_back(P, static_cast<Eigen::Index>(cell(nb)), -(conv + cond));
+          temperature_matrix.add(p, cell(nb), -(conv + cond));
         }
       }
-      triplets.emplace_back(P, P, diag);
-      rhs[P] = b;
+      temperature_matrix.add(p, p, diag);
+      rhs[p] = b;
     });
-    Eigen::SparseMatrix<double> m(N, N);
-    m.setFromTriplets(triplets.begin(), triplets.end());
-    Eigen::VectorXd guess(N);
-    for (std::size_t i = 0; i < ncell; ++i) guess[static_cast<Eigen::Index>(i)] = old.granular_temperature[i];
-    fraction_iterative.setTolerance(1e-10);
-    fraction_iterative.setMaxIterations(500);
-    fraction_iterative.compute(m);
-    Eigen::VectorXd t = fraction_iterative.solveWithGuess(rhs, guess);
-    if (fraction_iterative.info() != Eigen::Success) {
-      Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-      lu.compute(m);
-      if (lu.info() != Eigen::Success) throw StepFailure{"granular temperature equation (factorisation failed)", "the whole grid", 0.0};
-      t = lu.solve(rhs);
-    }
+    // strictly diagonally dominant by rows: LU inside the band without pivoting is exact and stable
+    if (!temperature_matrix.factorize())
+      throw StepFailure{"granular temperature equation (factorisation failed)", "the whole grid", 0.0};
+    temperature_matrix.solve(rhs, band_solution);
     for (std::size_t i = 0; i < ncell; ++i) {
-      const double v = t[static_cast<Eigen::Index>(i)];
+      const double v = band_solution[i];
       st.granular_temperature[i] = finite(v) ? std::max(v, tmin) : v;
     }
   }

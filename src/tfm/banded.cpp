@@ -1,0 +1,98 @@
+#include "tfm/banded.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace bedmix::tfm {
+
+BandedMatrix::BandedMatrix(std::size_t n, std::size_t half_bandwidth)
+    : n_(n), b_(std::min(half_bandwidth, n > 0 ? n - 1 : 0)), w_(2 * b_ + 1), band_(n * w_, 0.0) {}
+
+void BandedMatrix::clear() { std::fill(band_.begin(), band_.end(), 0.0); }
+
+bool BandedMatrix::factorize() {
+  // Row k is the pivot row; rows k+1 .. k+b lose their entries in column k. Row i's slot for
+  // column j is i w + (j + b - i), so row k's columns k .. k+b and row i's same columns are both
+  // contiguous.
+  for (std::size_t k = 0; k < n_; ++k) {
+    double* pivot_row = &band_[k * w_ + b_];  // (k, k), (k, k+1), ...
+    const double pivot = pivot_row[0];
+    if (!(std::abs(pivot) > 0.0) || !std::isfinite(pivot)) return false;
+    const std::size_t last = std::min(n_ - 1, k + b_);
+    const std::size_t width = last - k;  // columns k+1 .. last
+    const double inv = 1.0 / pivot;
+    for (std::size_t i = k + 1; i <= last; ++i) {
+      double* row = &band_[i * w_ + (k + b_ - i)];  // (i, k), (i, k+1), ...
+      const double l = row[0] * inv;
+      row[0] = l;
+      if (l == 0.0) continue;
+      for (std::size_t c = 1; c <= width; ++c) row[c] -= l * pivot_row[c];
+    }
+  }
+  return true;
+}
+
+void BandedMatrix::solve(std::span<const double> r, std::span<double> x) const {
+  if (x.data() != r.data()) std::copy(r.begin(), r.end(), x.begin());
+  // L y = r (unit lower triangle)
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::size_t first = i > b_ ? i - b_ : 0;
+    const double* row = &band_[i * w_ + (first + b_ - i)];
+    double s = x[i];
+    for (std::size_t j = first; j < i; ++j) s -= row[j - first] * x[j];
+    x[i] = s;
+  }
+  // U x = y
+  for (std::size_t i = n_; i-- > 0;) {
+    const std::size_t last = std::min(n_ - 1, i + b_);
+    const double* row = &band_[i * w_ + b_];
+    double s = x[i];
+    for (std::size_t j = i + 1; j <= last; ++j) s -= row[j - i] * x[j];
+    x[i] = s / row[0];
+  }
+}
+
+bool BandedMatrix::factorize_symmetric() {
+  // Row by row (Crout): with W(k) = L(i, k) D(k),
+  //   W(j) = A(i, j) - sum_{k < j} W(k) L(j, k),  L(i, j) = W(j) / D(j),  D(i) = A(i, i) - sum_k W(k) L(i, k).
+  // L overwrites the strict lower band, D the diagonal.
+  work_.assign(w_, 0.0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::size_t first = i > b_ ? i - b_ : 0;
+    double* row = &band_[i * w_ + (first + b_ - i)];  // (i, first), (i, first + 1), ...
+    double* w = work_.data();                          // w[k - first]
+    for (std::size_t j = first; j < i; ++j) {
+      const std::size_t lo = j > b_ ? std::max(first, j - b_) : first;
+      const double* rj = &band_[j * w_ + (lo + b_ - j)];  // (j, lo), ...
+      double s = row[j - first];
+      for (std::size_t k = lo; k < j; ++k) s -= w[k - first] * rj[k - lo];
+      w[j - first] = s;
+      row[j - first] = s / band_[j * w_ + b_];
+    }
+    double d = row[i - first];
+    for (std::size_t k = first; k < i; ++k) d -= w[k - first] * row[k - first];
+    if (!(std::abs(d) > 0.0) || !std::isfinite(d)) return false;
+    row[i - first] = d;
+  }
+  return true;
+}
+
+void BandedMatrix::solve_symmetric(std::span<const double> r, std::span<double> x) const {
+  if (x.data() != r.data()) std::copy(r.begin(), r.end(), x.begin());
+  for (std::size_t i = 0; i < n_; ++i) {  // L y = r
+    const std::size_t first = i > b_ ? i - b_ : 0;
+    const double* row = &band_[i * w_ + (first + b_ - i)];
+    double s = x[i];
+    for (std::size_t j = first; j < i; ++j) s -= row[j - first] * x[j];
+    x[i] = s;
+  }
+  for (std::size_t i = 0; i < n_; ++i) x[i] /= band_[i * w_ + b_];  // D z = y
+  for (std::size_t i = n_; i-- > 0;) {  // L^T x = z, by rows of L: x(i) final, then removed from the rows above
+    const std::size_t first = i > b_ ? i - b_ : 0;
+    const double* row = &band_[i * w_ + (first + b_ - i)];
+    const double xi = x[i];
+    for (std::size_t j = first; j < i; ++j) x[j] -= row[j - first] * xi;
+  }
+}
+
+}  // namespace bedmix::tfm

@@ -1,0 +1,50 @@
+#pragma once
+// Direct solvers for the banded matrices of the two-fluid solver. On the structured grid with cell
+// index i + nx (j + ny k) every cell couples only to cells within nx ny places of its own, so the
+// pressure and granular-temperature matrices are banded with half-bandwidth b = nx ny (2D x-z:
+// nx). Gaussian elimination inside the band costs about n b^2 operations without fill outside it
+// (Golub & Van Loan, Matrix Computations, 4th ed., section 4.3), which for the paper's 20 x 120
+// grid is a fraction of a general sparse factorisation, is exact (to round-off) and depends on
+// nothing but the matrix (so a run resumed from a checkpoint repeats a straight run bit for bit).
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace bedmix::tfm {
+
+/// A square matrix with half-bandwidth `b` (entry (i, j) is zero for |i - j| > b), stored by rows
+/// with 2b + 1 slots each. add() accumulates entries; factorize() then solve() solves A x = r by
+/// LU without pivoting, which is stable for the diagonally dominant matrices the solver assembles
+/// (GVL 4.3.5; the pressure matrix is symmetric positive definite and diagonally dominant, the
+/// granular-temperature matrix strictly diagonally dominant by rows).
+class BandedMatrix {
+ public:
+  BandedMatrix() = default;
+  BandedMatrix(std::size_t n, std::size_t half_bandwidth);
+
+  std::size_t size() const { return n_; }
+  std::size_t half_bandwidth() const { return b_; }
+  /// Sets every entry to zero (keeps the shape).
+  void clear();
+  /// A(i, j) += value; |i - j| <= half_bandwidth().
+  void add(std::size_t i, std::size_t j, double value) { band_[i * w_ + (j + b_ - i)] += value; }
+  double get(std::size_t i, std::size_t j) const { return band_[i * w_ + (j + b_ - i)]; }
+
+  /// LU factorisation in place (A is overwritten). Returns false at a zero or non-finite pivot.
+  bool factorize();
+  /// x = A^-1 r with the factors (r and x may be the same span).
+  void solve(std::span<const double> r, std::span<double> x) const;
+
+  /// For a symmetric matrix: L D L^T from the lower half of the band only (entries above the
+  /// diagonal are ignored; half the work of factorize()). Returns false at a zero or non-finite
+  /// pivot (a matrix that is not positive definite may still pass). Then solve_symmetric().
+  bool factorize_symmetric();
+  void solve_symmetric(std::span<const double> r, std::span<double> x) const;
+
+ private:
+  std::size_t n_ = 0, b_ = 0, w_ = 1;
+  std::vector<double> band_;
+  std::vector<double> work_;  // L(i, k) D(k) of the row being factorised
+};
+
+}  // namespace bedmix::tfm
