@@ -52,47 +52,4 @@ void BandedMatrix::solve(std::span<const double> r, std::span<double> x) const {
   }
 }
 
-bool BandedMatrix::factorize_symmetric() {
-  // Row by row (Crout): with W(k) = L(i, k) D(k),
-  //   W(j) = A(i, j) - sum_{k < j} W(k) L(j, k),  L(i, j) = W(j) / D(j),  D(i) = A(i, i) - sum_k W(k) L(i, k).
-  // L overwrites the strict lower band, D the diagonal.
-  work_.assign(w_, 0.0);
-  for (std::size_t i = 0; i < n_; ++i) {
-    const std::size_t first = i > b_ ? i - b_ : 0;
-    double* row = &band_[i * w_ + (first + b_ - i)];  // (i, first), (i, first + 1), ...
-    double* w = work_.data();                          // w[k - first]
-    for (std::size_t j = first; j < i; ++j) {
-      const std::size_t lo = j > b_ ? std::max(first, j - b_) : first;
-      const double* rj = &band_[j * w_ + (lo + b_ - j)];  // (j, lo), ...
-      double s = row[j - first];
-      for (std::size_t k = lo; k < j; ++k) s -= w[k - first] * rj[k - lo];
-      w[j - first] = s;
-      row[j - first] = s / band_[j * w_ + b_];
-    }
-    double d = row[i - first];
-    for (std::size_t k = first; k < i; ++k) d -= w[k - first] * row[k - first];
-    if (!(std::abs(d) > 0.0) || !std::isfinite(d)) return false;
-    row[i - first] = d;
-  }
-  return true;
-}
-
-void BandedMatrix::solve_symmetric(std::span<const double> r, std::span<double> x) const {
-  if (x.data() != r.data()) std::copy(r.begin(), r.end(), x.begin());
-  for (std::size_t i = 0; i < n_; ++i) {  // L y = r
-    const std::size_t first = i > b_ ? i - b_ : 0;
-    const double* row = &band_[i * w_ + (first + b_ - i)];
-    double s = x[i];
-    for (std::size_t j = first; j < i; ++j) s -= row[j - first] * x[j];
-    x[i] = s;
-  }
-  for (std::size_t i = 0; i < n_; ++i) x[i] /= band_[i * w_ + b_];  // D z = y
-  for (std::size_t i = n_; i-- > 0;) {  // L^T x = z, by rows of L: x(i) final, then removed from the rows above
-    const std::size_t first = i > b_ ? i - b_ : 0;
-    const double* row = &band_[i * w_ + (first + b_ - i)];
-    const double xi = x[i];
-    for (std::size_t j = first; j < i; ++j) x[j] -= row[j - first] * xi;
-  }
-}
-
 }  // namespace bedmix::tfm

@@ -35,16 +35,10 @@ class BandedMatrix {
   /// x = A^-1 r with the factors (r and x may be the same span).
   void solve(std::span<const double> r, std::span<double> x) const;
 
-  /// For a symmetric matrix: L D L^T from the lower half of the band only (entries above the
-  /// diagonal are ignored; half the work of factorize()). Returns false at a zero or non-finite
-  /// pivot (a matrix that is not positive definite may still pass). Then solve_symmetric().
-  bool factorize_symmetric();
-  void solve_symmetric(std::span<const double> r, std::span<double> x) const;
 
  private:
   std::size_t n_ = 0, b_ = 0, w_ = 1;
   std::vector<double> band_;
-  std::vector<double> work_;  // L(i, k) D(k) of the row being factorised
 };
 
 }  // namespace bedmix::tfm

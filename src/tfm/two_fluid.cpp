@@ -549,10 +549,10 @@ struct TwoFluidSolver::Impl {
         rhs[pr] += flux_hat;
       });
     }
-    // symmetric positive definite: L D L^T from the lower half of the band
-    if (!pressure_matrix.factorize_symmetric())
-      throw StepFailure{"pressure equation (factorisation failed)", "the whole grid", 0.0};
-    pressure_matrix.solve_symmetric(rhs, st.pressure);
+    // symmetric positive definite and diagonally dominant: LU inside the band without pivoting (a
+    // row-oriented L D L^T of the lower half was measured slower: its inner products do not vectorise)
+    if (!pressure_matrix.factorize()) throw StepFailure{"pressure equation (factorisation failed)", "the whole grid", 0.0};
+    pressure_matrix.solve(rhs, st.pressure);
     // corrected velocities
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
