@@ -74,6 +74,7 @@ TfmCase read_tfm_case(const config::Table& root) {
   const config::Table numerics = root.table("numerics");
   s.max_outer_iterations = static_cast<int>(numerics.integer("max_outer_iterations", 30, Range::closed(1, 10000)));
   s.outer_tolerance = numerics.number("outer_tolerance", 1e-5, Range::open(0.0, 1.0));
+  s.threads = static_cast<int>(numerics.integer("threads", 1, Range::closed(1, 1024)));
   s.fraction_scheme = lookup(fraction_schemes, numerics.string("fraction_scheme", "upwind"), "volume fraction scheme",
                              numerics.where("fraction_scheme"));
 

@@ -71,6 +71,7 @@ void TwoFluidSettings::validate(std::string_view where) const {
   if (max_outer_iterations < 1) fail("max_outer_iterations must be >= 1", "30 is the default");
   if (!(outer_tolerance > 0.0)) fail("outer_tolerance must be > 0", "1e-7 is the default");
   if (successes_before_growth < 1) fail("successes_before_growth must be >= 1", "20 is the default");
+  if (threads < 1) fail("threads must be >= 1", "1 is the default; at most the number of idle cores");
 }
 
 struct TwoFluidSolver::Impl {
@@ -91,6 +92,7 @@ struct TwoFluidSolver::Impl {
   std::array<std::vector<double>, 3> centre_velocity;  // update_centres
   // per face
   std::array<std::vector<double>, 3> beta, uhat, vhat, dg, ds, cg, cs, face_mu;
+  std::array<std::vector<double>, 3> face_k, face_flux;  // scratch of the pressure, fraction and residual assembly
   // transverse_gas[a][b][face of a]: component b of the gas (solids) velocity averaged to the faces
   // normal to a (b != a), of the iterate the closures, drag and momentum of this outer iteration use
   std::array<std::array<std::vector<double>, 3>, 3> transverse_gas, transverse_solids;
@@ -125,7 +127,7 @@ struct TwoFluidSolver::Impl {
       v->assign(ncell, 0.0);
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      for (auto* v : {&beta, &uhat, &vhat, &dg, &ds, &cg, &cs, &face_mu}) (*v)[sa].assign(nface[sa], 0.0);
+      for (auto* v : {&beta, &uhat, &vhat, &dg, &ds, &cg, &cs, &face_mu, &face_k, &face_flux}) (*v)[sa].assign(nface[sa], 0.0);
       for (int b : axes)
         if (b != a) {
           transverse_gas[sa][static_cast<std::size_t>(b)].assign(nface[sa], 0.0);
@@ -193,22 +195,22 @@ struct TwoFluidSolver::Impl {
     return fmt::format("cell ({}, {}, {}) at ({:.4g}, {:.4g}, {:.4g}) m", c[0], c[1], c[2], x.x, x.y, x.z);
   }
 
-  // The loops below over faces or cells whose bodies write only their own element run on OpenMP
-  // threads (static schedule; each element's arithmetic is the same whatever the thread count, so
-  // the results do not depend on it). Bodies must not throw.
+  // The loops below over faces or cells whose bodies write only their own element run on
+  // settings.threads OpenMP threads (static schedule; each element's arithmetic is the same
+  // whatever the thread count, so the results do not depend on it). Bodies must not throw.
   template <class F>
   void parallel_faces_of(int a, F&& f) const {
     auto m = n;
     m[static_cast<std::size_t>(a)] += 1;
     const long mx = m[0], my = m[1], total = mx * my * m[2];
-#pragma omp parallel for schedule(static) if (total >= 1024)
+#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && total >= 1024)
     for (long idx = 0; idx < total; ++idx)
       f(Index3{static_cast<int>(idx % mx), static_cast<int>((idx / mx) % my), static_cast<int>(idx / (mx * my))});
   }
   template <class F>
   void parallel_cells(F&& f) const {
     const long mx = n[0], my = n[1], total = mx * my * n[2];
-#pragma omp parallel for schedule(static) if (total >= 1024)
+#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && total >= 1024)
     for (long idx = 0; idx < total; ++idx)
       f(Index3{static_cast<int>(idx % mx), static_cast<int>((idx / mx) % my), static_cast<int>(idx / (mx * my))});
   }
@@ -515,32 +517,39 @@ struct TwoFluidSolver::Impl {
     std::vector<double>& rhs = band_rhs;
     std::fill(rhs.begin(), rhs.end(), 0.0);
     const double U = s.superficial_velocity;
+    // the face coefficients in parallel (each face its own), then added to the cells in order
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a), ha = h(a);
+      parallel_faces_of(a, [&](const Index3& f) {
+        const std::size_t fi = face(a, f);
+        if (boundary_face(a, f) && !outlet_face(a, f)) return;
+        const double es_g = face_fraction(st.solids_fraction, a, f, st.gas_velocity[sa][fi]);
+        const double es_s = face_fraction(st.solids_fraction, a, f, st.solids_velocity[sa][fi]);
+        face_flux[sa][fi] = A * ((1.0 - es_g) * uhat[sa][fi] + es_s * vhat[sa][fi]);
+        face_k[sa][fi] = outlet_face(a, f) ? A * ((1.0 - es_g) * dg[sa][fi]) / (0.5 * ha)
+                                           : A * ((1.0 - es_g) * dg[sa][fi] + es_s * ds[sa][fi]) / ha;
+      });
+    }
+    for (int a : axes) {
+      const auto sa = static_cast<std::size_t>(a);
+      const double A = area(a);
       faces_of(a, [&](const Index3& f) {
         const std::size_t fi = face(a, f);
         const Index3 l = f - fluid::unit_index(a);
-        const bool hl = inside(l), hr = inside(f);
         if (inlet_face(a, f)) {
           rhs[cell(f)] += U * A;  // inflow into the bottom cell
           return;
         }
         if (boundary_face(a, f) && !outlet_face(a, f)) return;
-        const double es_g = face_fraction(st.solids_fraction, a, f, st.gas_velocity[sa][fi]);
-        const double es_s = face_fraction(st.solids_fraction, a, f, st.solids_velocity[sa][fi]);
-        const double flux_hat = A * ((1.0 - es_g) * uhat[sa][fi] + es_s * vhat[sa][fi]);
+        const double flux_hat = face_flux[sa][fi], K = face_k[sa][fi];
         if (outlet_face(a, f)) {
-          const double K = A * ((1.0 - es_g) * dg[sa][fi]) / (0.5 * ha);
           const std::size_t p = cell(l);
           pressure_matrix.add(p, p, K);
           rhs[p] -= flux_hat;  // outward from l; p_out = 0
           return;
         }
-        const double K = A * ((1.0 - es_g) * dg[sa][fi] + es_s * ds[sa][fi]) / ha;
         const std::size_t pl = cell(l), pr = cell(f);
-        (void)hl;
-        (void)hr;
         pressure_matrix.add(pl, pl, K);
         pressure_matrix.add(pr, pr, K);
         pressure_matrix.add(pl, pr, -K);
@@ -590,10 +599,19 @@ struct TwoFluidSolver::Impl {
       rhs[static_cast<Eigen::Index>(i)] = V / step_dt * old.solids_fraction[i];
     }
     const std::vector<double> previous = st.solids_fraction;
-    std::array<std::vector<double>, 3> diffusion;
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      diffusion[sa].assign(nface[sa], 0.0);
+      const double A = area(a);
+      // the TVD part of each face's flux by deferred correction (from the last iterate), in parallel
+      parallel_faces_of(a, [&](const Index3& f) {
+        if (boundary_face(a, f)) return;
+        const std::size_t fi = face(a, f);
+        const double v = st.solids_velocity[sa][fi];
+        face_flux[sa][fi] = A * v * limited_correction(previous, a, f, v);
+      });
+    }
+    for (int a : axes) {
+      const auto sa = static_cast<std::size_t>(a);
       const double A = area(a), ha = h(a);
       faces_of(a, [&](const Index3& f) {
         if (boundary_face(a, f)) return;  // no solids cross any boundary
@@ -609,13 +627,12 @@ struct TwoFluidSolver::Impl {
         values[slot[1]] += std::max(-F, 0.0);
         values[slot[2]] += -std::max(-F, 0.0);
         // TVD part of the flux by deferred correction (from the last iterate)
-        const double tvd_flux = F * limited_correction(previous, a, f, v);
+        const double tvd_flux = face_flux[sa][fi];
         rhs[pl] -= tvd_flux;
         rhs[pr] += tvd_flux;
         const double es_f = 0.5 * (previous[cell(l)] + previous[cell(f)]);
         const double slope = 0.5 * (pressure_slope[cell(l)] + pressure_slope[cell(f)]);
         const double D = A * es_f * cs[sa][fi] * slope / ha;
-        diffusion[sa][fi] = D;
         {
           values[slot[0]] += D;
           values[slot[1]] += D;
@@ -705,14 +722,13 @@ struct TwoFluidSolver::Impl {
     return moved;
   }
 
-  double continuity_residual(const TwoFluidState& st) const {
+  double continuity_residual(const TwoFluidState& st) {
     std::vector<double> div(ncell, 0.0);
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a);
-      faces_of(a, [&](const Index3& f) {
+      parallel_faces_of(a, [&](const Index3& f) {
         const std::size_t fi = face(a, f);
-        const Index3 l = f - fluid::unit_index(a);
         double flux = 0.0;
         if (inlet_face(a, f)) flux = s.superficial_velocity * A;
         else if (boundary_face(a, f) && !outlet_face(a, f)) flux = 0.0;
@@ -721,6 +737,11 @@ struct TwoFluidSolver::Impl {
           const double es = face_fraction(st.solids_fraction, a, f, st.solids_velocity[sa][fi]);
           flux = A * (eg * st.gas_velocity[sa][fi] + es * st.solids_velocity[sa][fi]);
         }
+        face_flux[sa][fi] = flux;
+      });
+      faces_of(a, [&](const Index3& f) {
+        const Index3 l = f - fluid::unit_index(a);
+        const double flux = face_flux[sa][face(a, f)];
         if (inside(l)) div[cell(l)] += flux;
         if (inside(f)) div[cell(f)] -= flux;
       });

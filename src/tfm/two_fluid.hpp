@@ -113,6 +113,12 @@ struct TwoFluidSettings {
   /// Outer iterations converge when max |eps_s^(k+1) - eps_s^k| <= this and the relative mixture
   /// continuity residual <= this.
   double outer_tolerance = 1.0e-5;
+  /// OpenMP threads for the solver's closure, drag, momentum, face-flux and Theta loops (each
+  /// writes only its own cell or face, so the results are the same for any count). 1 by default:
+  /// a step has about 20 parallel loops of a few thousand elements, and on a machine whose cores
+  /// are busy with other work every loop waits for a descheduled thread (measured 8x slower at
+  /// load 13 on 2 cores, bench/results/tfm.md). Use the number of idle cores otherwise.
+  int threads = 1;
 
   /// Throws an input Error (naming `where`) on a non-physical value.
   void validate(std::string_view where = {}) const;
