@@ -7,7 +7,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <vector>
+
 #include "closures/drag.hpp"
+#include "fluid/banded_cholesky.hpp"
 #include "core/rng.hpp"
 #include "fluid/gas.hpp"
 #include "fluid/gas_solver.hpp"
@@ -108,9 +114,58 @@ void Step3D(benchmark::State& s) {
   run(s, Grid::box(bed_2d, 10, 10, 60), static_cast<PressureSolver>(s.range(0)), static_cast<int>(s.range(1)));
 }
 
-// range(0): PressureSolver (1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt); range(1): max outer iterations.
-BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
-BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
+// The pressure system alone: a 5-point matrix on nx x nz cells with coefficients varying by 10x
+// (outlet on top), one factorisation and three solves, as in a step with three outer iterations.
+// range(0): 0 Eigen SimplicialLDLT (AMD, pattern analysed once), 1 BandedCholesky.
+void PressureSystem2D(benchmark::State& bench) {
+  const int nx = 20, nz = 120, n = nx * nz;
+  Rng rng{3};
+  std::vector<double> cx(static_cast<std::size_t>(n)), cz(static_cast<std::size_t>(n));
+  for (auto& c : cx) c = 1.0 + 9.0 * rng.uniform();
+  for (auto& c : cz) c = 1.0 + 9.0 * rng.uniform();
+  std::vector<Eigen::Triplet<double>> t;
+  const auto at = [&](int i, int k) { return i + nx * k; };
+  for (int k = 0; k < nz; ++k)
+    for (int i = 0; i < nx; ++i) {
+      const int r = at(i, k);
+      const auto couple = [&](int q, double c) {
+        t.emplace_back(r, r, c);
+        t.emplace_back(q, q, c);
+        t.emplace_back(r, q, -c);
+        t.emplace_back(q, r, -c);
+      };
+      if (i > 0) couple(at(i - 1, k), cx[static_cast<std::size_t>(r)]);
+      if (k > 0) couple(at(i, k - 1), cz[static_cast<std::size_t>(r)]);
+      if (k == nz - 1) t.emplace_back(r, r, 2.0 * cz[static_cast<std::size_t>(r)]);
+    }
+  Eigen::SparseMatrix<double> a(n, n);
+  a.setFromTriplets(t.begin(), t.end());
+  Eigen::VectorXd b = Eigen::VectorXd::Random(n), x(n);
+  const bool banded = bench.range(0) == 1;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt;
+  ldlt.analyzePattern(a);
+  BandedCholesky band(static_cast<std::size_t>(n), static_cast<std::size_t>(nx));
+  for (auto _ : bench) {
+    if (banded) {
+      band.clear();
+      for (int j = 0; j < n; ++j)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(a, j); it; ++it)
+          if (it.row() >= j) band.add_lower(static_cast<std::size_t>(it.row()), static_cast<std::size_t>(j), it.value());
+      band.factorize();
+      for (int s = 0; s < 3; ++s) band.solve({b.data(), static_cast<std::size_t>(n)}, {x.data(), static_cast<std::size_t>(n)});
+    } else {
+      ldlt.factorize(a);
+      for (int s = 0; s < 3; ++s) x = ldlt.solve(b);
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  bench.counters["residual"] = (a * x - b).norm() / b.norm();
+}
+BENCHMARK(PressureSystem2D)->ArgNames({"banded"})->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// range(0): PressureSolver (1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded); range(1): max outer iterations.
+BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
+BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace bedmix::fluid

@@ -21,6 +21,7 @@
 
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
+#include "fluid/banded_cholesky.hpp"
 
 namespace bedmix::fluid {
 namespace {
@@ -75,13 +76,32 @@ class LaggedFactor {
   template <class M>
   LaggedFactor& compute(const M&) { return *this; }
   template <class R>
-  Eigen::VectorXd solve(const Eigen::MatrixBase<R>& r) const { return factor_->solve(r); }
+  Eigen::VectorXd solve(const Eigen::MatrixBase<R>& r) const {
+    if (ldlt_) return ldlt_->solve(r);
+    Eigen::VectorXd x = r;
+    band_->solve({x.data(), static_cast<std::size_t>(x.size())}, {x.data(), static_cast<std::size_t>(x.size())});
+    return x;
+  }
   Eigen::ComputationInfo info() const { return Eigen::Success; }
-  void use(const Factor* factor) { factor_ = factor; }
+  void use(const Factor* factor) { ldlt_ = factor; band_ = nullptr; }
+  void use(const BandedCholesky* factor) { band_ = factor; ldlt_ = nullptr; }
 
  private:
-  const Factor* factor_ = nullptr;
+  const Factor* ldlt_ = nullptr;
+  const BandedCholesky* band_ = nullptr;
 };
+
+bool is_banded(PressureSolver s) { return s == PressureSolver::banded || s == PressureSolver::lagged_banded; }
+bool is_lagged(PressureSolver s) { return s == PressureSolver::lagged_ldlt || s == PressureSolver::lagged_banded; }
+
+// The band factor of the lower triangle of a (band-numbered) sparse matrix.
+void factorize_band(const ColumnMatrix& m, BandedCholesky& band) {
+  band.clear();
+  for (Eigen::Index j = 0; j < m.outerSize(); ++j)
+    for (ColumnMatrix::InnerIterator it(m, j); it; ++it)
+      if (it.row() >= j) band.add_lower(static_cast<std::size_t>(it.row()), static_cast<std::size_t>(j), it.value());
+  band.factorize();
+}
 
 }  // namespace
 
@@ -128,8 +148,46 @@ struct GasSolver::Workspace {
   bool refactor_next = false;
   ColumnMatrix factored;  // the matrix the lagged factor is of (for checkpoints)
   Eigen::BiCGSTAB<ColumnMatrix, Eigen::IncompleteLUT<double>> bicgstab;
+  // banded: the matrix assembled straight into band storage (cells renumbered, band_position per
+  // row) and, for the residual check, its diagonal and off-diagonal entries in row numbering.
+  BandedCholesky band;
+  std::vector<std::size_t> band_position;
+  Eigen::VectorXd band_rhs, diagonal;
+  struct Coupling {
+    Eigen::Index r, q;
+    double c;
+  };
+  std::vector<Coupling> off_diagonal;
   bool pinned = false;  // no outlet: the pressure level is fixed in cell 0
 };
+
+namespace {
+
+// The band numbering of the cells: the slowest axis is the longest active non-periodic one, the
+// others (periodic or not) run faster, so every neighbour, periodic ones included, is within
+// bandwidth = the product of the other axes' counts. Empty if every active axis is periodic.
+std::vector<std::size_t> band_numbering(const Grid& grid, const Boundaries& bc, std::size_t& bandwidth) {
+  int slow = -1;
+  for (int a = 0; a < 3; ++a)
+    if (grid.is_active(a) && !bc.periodic(a) && (slow < 0 || grid.count(a) > grid.count(slow))) slow = a;
+  if (slow < 0) return {};
+  std::array<int, 3> order{};
+  int n_fast = 0;
+  for (int a = 0; a < 3; ++a)
+    if (a != slow) order[static_cast<std::size_t>(n_fast++)] = a;
+  order[2] = slow;
+  const auto count = [&](int a) { return static_cast<std::size_t>(grid.count(a)); };
+  bandwidth = count(order[0]) * count(order[1]);
+  std::vector<std::size_t> position(grid.cell_count());
+  for_each_cell(grid, [&](const Index3& c) {
+    const auto at = [&](int k) { return static_cast<std::size_t>(c[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])]); };
+    const std::size_t row = static_cast<std::size_t>(c[0]) + count(0) * (static_cast<std::size_t>(c[1]) + count(1) * static_cast<std::size_t>(c[2]));
+    position[row] = at(0) + count(order[0]) * (at(1) + count(order[1]) * at(2));
+  });
+  return position;
+}
+
+}  // namespace
 
 GasSolver::GasSolver(const Grid& grid, const Boundaries& boundaries, const GasSolverSettings& settings)
     : grid_(grid), boundaries_(boundaries), settings_(settings), work_(std::make_unique<Workspace>()) {
@@ -140,9 +198,18 @@ GasSolver::GasSolver(const Grid& grid, const Boundaries& boundaries, const GasSo
     // earlier step's factor on 10 x 10 x 60; the factor's fill grows faster than the grid in 3D, so
     // large grids use incomplete-Cholesky CG.
     settings_.pressure_solver = grid_.cell_count() > 20000 ? PressureSolver::conjugate_gradient_ichol
-                                : grid_.dimension == 2     ? PressureSolver::sparse_ldlt
+                                : grid_.dimension == 2     ? PressureSolver::banded
                                                            : PressureSolver::lagged_ldlt;
   Workspace& w = *work_;
+  if (is_banded(settings_.pressure_solver)) {
+    std::size_t bandwidth = 0;
+    w.band_position = band_numbering(grid_, boundaries_, bandwidth);
+    if (w.band_position.empty())  // periodic along every axis
+      settings_.pressure_solver = settings_.pressure_solver == PressureSolver::banded ? PressureSolver::sparse_ldlt
+                                                                                     : PressureSolver::lagged_ldlt;
+    else
+      w.band = BandedCholesky(grid_.cell_count(), bandwidth);
+  }
   w.eps_old = make_cell_field(grid_, 1.0);
   w.eps_new = make_cell_field(grid_, 1.0);
   w.flux = make_face_field(grid_);
@@ -159,6 +226,7 @@ GasSolver::GasSolver(const Grid& grid, const Boundaries& boundaries, const GasSo
   w.matrix.resize(n, n);
   w.rhs.setZero(n);
   w.solution.setZero(n);
+  w.band_rhs.setZero(n);
   w.pinned = !boundaries_.has_outlet(grid_);
   w.cg.setTolerance(settings_.pressure_tolerance);
   w.cg.setMaxIterations(settings_.max_pressure_iterations);
@@ -190,8 +258,10 @@ void GasSolver::set_boundary_values(const Boundaries& boundaries) {
 void GasSolver::save_state(std::ostream& out) const {
   const Workspace& w = *work_;
   out.write(gas_checkpoint_magic, sizeof gas_checkpoint_magic);
-  const bool lagged = settings_.pressure_solver == PressureSolver::lagged_ldlt && w.have_factor;
-  put(out, static_cast<std::uint8_t>(lagged));
+  const bool lagged = is_lagged(settings_.pressure_solver) && w.have_factor;
+  // 0: no lagged factor, 1: lagged_ldlt's, 2: lagged_banded's (its matrix in band numbering)
+  const int kind = !lagged ? 0 : settings_.pressure_solver == PressureSolver::lagged_ldlt ? 1 : 2;
+  put(out, static_cast<std::uint8_t>(kind));
   put(out, static_cast<std::uint8_t>(w.refactor_next));
   if (!lagged) return;
   std::vector<Eigen::Index> rows, cols;
@@ -221,9 +291,13 @@ void GasSolver::load_state(std::istream& in) {
   w.have_factor = false;
   w.factor_is_current = false;
   if (lagged == 0) return;
-  if (settings_.pressure_solver != PressureSolver::lagged_ldlt)
-    throw Error("the checkpoint's gas solver used a lagged factor, this one does not", "checkpoint",
-                "resume with the case the checkpoint was written by");
+  const int own_kind = settings_.pressure_solver == PressureSolver::lagged_ldlt     ? 1
+                       : settings_.pressure_solver == PressureSolver::lagged_banded ? 2
+                                                                                     : 0;
+  if (lagged != own_kind)
+    throw Error(own_kind == 0 ? "the checkpoint's gas solver used a lagged factor, this one does not"
+                              : "the checkpoint's gas solver used another kind of lagged factor",
+                "checkpoint", "resume with the case the checkpoint was written by");
   std::uint64_t size = 0;
   get(in, size);
   const auto n = static_cast<Eigen::Index>(grid_.cell_count());
@@ -245,6 +319,11 @@ void GasSolver::load_state(std::istream& in) {
   w.factored.resize(n, n);
   w.factored.setFromTriplets(triplets.begin(), triplets.end());
   // The same pattern and values give the same factor: the run continues bit for bit.
+  if (own_kind == 2) {
+    factorize_band(w.factored, w.band);
+    w.have_factor = w.band.factorized();
+    return;
+  }
   w.ldlt.analyzePattern(w.factored);
   w.ldlt_analysed = true;
   w.ldlt.factorize(w.factored);
@@ -530,8 +609,39 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
 
     // Pressure-correction matrix, once per step: sum_f eps_f A d_f (p'_P - p'_nb), d = eps_f A / a_P.
     const auto solve_start = Clock::now();
+    const bool banded = s.pressure_solver == PressureSolver::banded;
     if (outer == 0) {
-      w.triplets.clear();
+      const auto n_rows = static_cast<Eigen::Index>(g.cell_count());
+      if (banded) {
+        w.diagonal.setZero(n_rows);
+        w.off_diagonal.clear();
+      } else {
+        w.triplets.clear();
+      }
+      // lagged_banded: the sparse matrix (for CG) in the band numbering of its preconditioner
+      const bool renumber = s.pressure_solver == PressureSolver::lagged_banded;
+      const auto add_diagonal = [&](Eigen::Index r, double c) {
+        if (banded)
+          w.diagonal[r] += c;
+        else
+          w.triplets.emplace_back(r, r, c);
+      };
+      const auto add_coupling = [&](Eigen::Index r, Eigen::Index q, double c) {
+        if (renumber) {
+          r = static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)]);
+          q = static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(q)]);
+        }
+        if (!banded) {
+          w.triplets.emplace_back(r, r, c);
+          w.triplets.emplace_back(q, q, c);
+          w.triplets.emplace_back(r, q, -c);
+          w.triplets.emplace_back(q, r, -c);
+        } else if (r != q) {  // r == q: a periodic axis of one cell, no coupling
+          w.diagonal[r] += c;
+          w.diagonal[q] += c;
+          w.off_diagonal.push_back({r, q, c});
+        }
+      };
       for (int a = 0; a < 3; ++a) {
         if (!g.is_active(a)) continue;
         const auto sa = static_cast<std::size_t>(a);
@@ -548,22 +658,36 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
           if (lower_outside || upper_outside) {  // an outlet face: p' = 0 on the boundary plane
             const Index3 inner = lower_outside ? f : f - ea;
             const Eigen::Index r = row_of(g, inner);
-            w.triplets.emplace_back(r, r, 2.0 * c);
+            add_diagonal(renumber ? static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)]) : r, 2.0 * c);
             return;
           }
-          const Eigen::Index r = row_of(g, wrap(g, bc, f - ea));
-          const Eigen::Index q = row_of(g, f);
-          w.triplets.emplace_back(r, r, c);
-          w.triplets.emplace_back(q, q, c);
-          w.triplets.emplace_back(r, q, -c);
-          w.triplets.emplace_back(q, r, -c);
+          add_coupling(row_of(g, wrap(g, bc, f - ea)), row_of(g, f), c);
         });
       }
+      if (banded) {
+        if (w.pinned) w.diagonal[0] += w.diagonal[0] > 0.0 ? w.diagonal[0] : 1.0;
+        w.band.clear();
+        for (Eigen::Index r = 0; r < n_rows; ++r) {
+          const std::size_t p = w.band_position[static_cast<std::size_t>(r)];
+          w.band.add_lower(p, p, w.diagonal[r]);
+        }
+        for (const auto& e : w.off_diagonal) {
+          const std::size_t pr = w.band_position[static_cast<std::size_t>(e.r)];
+          const std::size_t pq = w.band_position[static_cast<std::size_t>(e.q)];
+          w.band.add_lower(std::max(pr, pq), std::min(pr, pq), -e.c);
+        }
+        w.band.factorize();
+      }
+    }
+    if (outer == 0 && !banded) {
       if (w.pinned) {
+        const Eigen::Index r0 = s.pressure_solver == PressureSolver::lagged_banded
+                                    ? static_cast<Eigen::Index>(w.band_position[0])
+                                    : 0;
         double diagonal = 0.0;
         for (const auto& t : w.triplets)
-          if (t.row() == 0 && t.col() == 0) diagonal += t.value();
-        w.triplets.emplace_back(0, 0, diagonal > 0.0 ? diagonal : 1.0);
+          if (t.row() == r0 && t.col() == r0) diagonal += t.value();
+        w.triplets.emplace_back(r0, r0, diagonal > 0.0 ? diagonal : 1.0);
       }
       w.matrix.setFromTriplets(w.triplets.begin(), w.triplets.end());
       switch (s.pressure_solver) {
@@ -592,6 +716,18 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
           w.lagged_cg.compute(w.matrix);
           w.lagged_cg.preconditioner().use(&w.ldlt);
           break;
+        case PressureSolver::lagged_banded:
+          w.factor_is_current = !w.have_factor || w.refactor_next;
+          if (w.factor_is_current) {
+            factorize_band(w.matrix, w.band);
+            w.factored = w.matrix;
+            w.have_factor = w.band.factorized();
+            w.refactor_next = false;
+          }
+          w.lagged_cg.compute(w.matrix);
+          w.lagged_cg.preconditioner().use(&w.band);
+          break;
+        case PressureSolver::banded: break;  // assembled and factorised above
       }
     }
 
@@ -634,6 +770,57 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
             error = (w.matrix * w.solution - w.rhs).norm() / w.rhs.norm();
           }
           break;
+        case PressureSolver::banded:
+          if (!w.band.factorized()) {
+            info = Eigen::NumericalIssue;
+            break;
+          }
+          for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])] = w.rhs[r];
+          w.band.solve({w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())},
+                       {w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())});
+          for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.solution[r] = w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])];
+          {
+            Eigen::VectorXd& residual = w.band_rhs;  // A x - b with the stored entries
+            residual = w.diagonal.cwiseProduct(w.solution) - w.rhs;
+            for (const auto& e : w.off_diagonal) {
+              residual[e.r] -= e.c * w.solution[e.q];
+              residual[e.q] -= e.c * w.solution[e.r];
+            }
+            iterations = 1;
+            error = residual.norm() / w.rhs.norm();
+          }
+          break;
+        case PressureSolver::lagged_banded: {
+          Eigen::VectorXd& b = w.band_rhs;  // the right-hand side in band numbering
+          for (Eigen::Index r = 0; r < w.rhs.size(); ++r) b[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])] = w.rhs[r];
+          Eigen::VectorXd x;
+          if (!w.factor_is_current) {
+            x = w.lagged_cg.solve(b);
+            iterations = static_cast<int>(w.lagged_cg.iterations());
+            error = w.lagged_cg.error();
+            info = w.lagged_cg.info();
+            if (info == Eigen::Success && iterations > 4) w.refactor_next = true;
+            if (info != Eigen::Success) {  // the old factor is too far off: refactorise now
+              factorize_band(w.matrix, w.band);
+              w.factored = w.matrix;
+              w.factor_is_current = true;
+              w.refactor_next = false;
+            }
+          }
+          if (w.factor_is_current) {
+            if (!w.band.factorized()) {
+              info = Eigen::NumericalIssue;
+              break;
+            }
+            x = b;
+            w.band.solve({x.data(), static_cast<std::size_t>(x.size())}, {x.data(), static_cast<std::size_t>(x.size())});
+            iterations += 1;
+            error = (w.matrix * x - b).norm() / b.norm();
+            info = Eigen::Success;
+          }
+          for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.solution[r] = x[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])];
+          break;
+        }
         case PressureSolver::lagged_ldlt:
           if (!w.factor_is_current) {
             w.solution = w.lagged_cg.solve(w.rhs);

@@ -34,14 +34,19 @@ inline constexpr std::array<Named<ConvectionScheme>, 3> convection_schemes{{
 }};
 
 /// Eigen's solvers for the pressure-correction system (symmetric positive definite).
-enum class PressureSolver { automatic, conjugate_gradient_ichol, bicgstab_ilut, sparse_ldlt, lagged_ldlt };
-inline constexpr std::array<Named<PressureSolver>, 5> pressure_solvers{{
-    {"auto", PressureSolver::automatic},  // 2D: ldlt, 3D: lagged_ldlt, > 20000 cells: cg_ichol
+enum class PressureSolver { automatic, conjugate_gradient_ichol, bicgstab_ilut, sparse_ldlt, lagged_ldlt, banded, lagged_banded };
+inline constexpr std::array<Named<PressureSolver>, 7> pressure_solvers{{
+    {"auto", PressureSolver::automatic},  // 2D: banded, 3D: lagged_ldlt, > 20000 cells: cg_ichol
     {"cg_ichol", PressureSolver::conjugate_gradient_ichol},  // ConjugateGradient + IncompleteCholesky
     {"bicgstab_ilut", PressureSolver::bicgstab_ilut},        // BiCGSTAB + IncompleteLUT
     {"ldlt", PressureSolver::sparse_ldlt},                   // SimplicialLDLT (direct, AMD ordering)
     // CG preconditioned by an earlier step's LDLT factor, refactorised when CG needs > 4 iterations
     {"lagged_ldlt", PressureSolver::lagged_ldlt},
+    // Dense-band Cholesky (fluid/banded_cholesky.hpp), cells numbered along the shortest axes
+    // first, factorised every step; needs an active non-periodic axis (else ldlt is used)
+    {"banded", PressureSolver::banded},
+    // CG preconditioned by an earlier step's banded factor (as lagged_ldlt); else lagged_ldlt
+    {"lagged_banded", PressureSolver::lagged_banded},
 }};
 
 struct GasSolverSettings {

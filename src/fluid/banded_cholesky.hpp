@@ -1,0 +1,58 @@
+#pragma once
+// Cholesky factorisation A = L L^T of a symmetric positive definite band matrix, for the gas
+// solver's pressure-correction system on a structured grid. With the cells numbered along the
+// shortest axes first, the 5- or 7-point matrix has bandwidth b = nx (2D) or nx ny (3D) and the
+// factor has no fill outside the band: the factorisation is n b^2 / 2 multiply-adds, a solve 2 n b
+// (Golub & Van Loan, Matrix Computations, 4th ed., section 4.3.5, right-looking form).
+// Storage: the diagonal, and per column j the entries below it, A(j+1+t, j) for t = 0..b-1,
+// zero-padded to a multiple of 8 and beyond, so that every inner loop runs over whole SIMD
+// vectors (the padding stays zero and adds nothing). On the paper's 20 x 120 grid this is several
+// times faster than a general sparse factor (bench/results/fluid.md).
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace bedmix::fluid {
+
+class BandedCholesky {
+ public:
+  BandedCholesky() = default;
+  /// An n x n matrix whose entries (i, j) are zero for |i - j| > bandwidth; all entries zero.
+  BandedCholesky(std::size_t n, std::size_t bandwidth);
+
+  std::size_t size() const { return n_; }
+  std::size_t bandwidth() const { return b_; }
+
+  /// Sets every entry to zero (keeps the storage) and marks the matrix as not factorised.
+  void clear();
+  /// A(i, j) += value for i >= j, i - j <= bandwidth (the lower triangle only; A is symmetric).
+  void add_lower(std::size_t i, std::size_t j, double value) {
+    if (i == j)
+      diagonal_[j] += value;
+    else
+      below_[j * stride_ + (i - j - 1)] += value;
+  }
+  /// A(i, j) before factorize(), L(i, j) after (i >= j).
+  double lower(std::size_t i, std::size_t j) const {
+    return i == j ? diagonal_[j] : below_[j * stride_ + (i - j - 1)];
+  }
+
+  /// Overwrites the stored matrix by its factor L. Returns false (and marks the matrix as not
+  /// factorised) if a pivot is not positive, i.e. the matrix is not positive definite.
+  bool factorize();
+  bool factorized() const { return factorized_; }
+  /// x = A^-1 b with the factor (x may alias b).
+  void solve(std::span<const double> b, std::span<double> x) const;
+
+ private:
+  std::size_t n_ = 0, b_ = 0;
+  std::size_t width_ = 0;   // b rounded up to a multiple of 8
+  std::size_t stride_ = 0;  // per column: width_ + 8 entries (room for the padded reads)
+  std::vector<double> diagonal_;  // A(j, j), then L(j, j)
+  std::vector<double> inverse_pivot_;  // 1 / L(j, j)
+  std::vector<double> below_;  // column j at j * stride_
+  mutable std::vector<double> work_;  // the solution, zero-padded by width_
+  bool factorized_ = false;
+};
+
+}  // namespace bedmix::fluid

@@ -1,0 +1,176 @@
+// The pressure-correction solvers: the band Cholesky factor against Eigen's dense one, and the
+// gas solver's paths that reuse an earlier step's factor (lagged_banded, lagged_ldlt) or number
+// the cells for a band (banded) against a fresh sparse factorisation every step (ldlt).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "fluid/banded_cholesky.hpp"
+#include "fluid/gas_solver.hpp"
+
+namespace bedmix::fluid {
+namespace {
+
+// Textbook dense Cholesky (Golub & Van Loan algorithm 4.2.1) as the reference.
+std::vector<std::vector<double>> dense_cholesky(std::vector<std::vector<double>> a) {
+  const std::size_t n = a.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t k = 0; k < j; ++k) a[j][j] -= a[j][k] * a[j][k];
+    a[j][j] = std::sqrt(a[j][j]);
+    for (std::size_t i = j + 1; i < n; ++i) {
+      for (std::size_t k = 0; k < j; ++k) a[i][j] -= a[i][k] * a[j][k];
+      a[i][j] /= a[j][j];
+    }
+  }
+  return a;
+}
+
+TEST(BandedCholesky, FactorAndSolveMatchADenseCholesky) {
+  for (const std::size_t bandwidth : {std::size_t{1}, std::size_t{7}, std::size_t{20}}) {
+    const std::size_t n = 61;
+    Rng rng(17);
+    std::vector<std::vector<double>> dense(n, std::vector<double>(n, 0.0));
+    BandedCholesky band(n, bandwidth);
+    for (std::size_t j = 0; j < n; ++j)
+      for (std::size_t i = j; i < std::min(n, j + bandwidth + 1); ++i) {
+        // Diagonally dominant, so positive definite.
+        const double v = i == j ? 2.0 * static_cast<double>(bandwidth) + 1.0 : rng.uniform(-1.0, 1.0);
+        band.add_lower(i, j, v);
+        dense[i][j] = dense[j][i] = v;
+      }
+    ASSERT_TRUE(band.factorize());
+    const auto l = dense_cholesky(dense);
+    for (std::size_t j = 0; j < n; ++j)
+      for (std::size_t i = j; i < std::min(n, j + bandwidth + 1); ++i) EXPECT_NEAR(band.lower(i, j), l[i][j], 1e-12);
+    std::vector<double> b(n), x(n);
+    for (double& v : b) v = rng.uniform(-1.0, 1.0);
+    band.solve(b, x);
+    double residual = 0.0, norm = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double r = -b[i];
+      for (std::size_t j = 0; j < n; ++j) r += dense[i][j] * x[j];
+      residual += r * r;
+      norm += b[i] * b[i];
+    }
+    EXPECT_LT(std::sqrt(residual / norm), 1e-14) << "bandwidth " << bandwidth;
+  }
+}
+
+TEST(BandedCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
+  BandedCholesky band(3, 1);
+  band.add_lower(0, 0, 1.0);
+  band.add_lower(1, 0, 2.0);  // 1 - 2^2 < 0 at the second pivot
+  band.add_lower(1, 1, 1.0);
+  band.add_lower(2, 2, 1.0);
+  EXPECT_FALSE(band.factorize());
+  EXPECT_FALSE(band.factorized());
+}
+
+// Steps of a bed-like flow (random porosity change and drag every step, as in
+// bench/fluid/bench_gas_step.cpp) with two pressure solvers side by side from the same start;
+// returns the largest difference of the velocities relative to the velocity scale, and of the
+// pressures relative to the pressure range, over all steps. `reused` counts the steps in which
+// the first solver solved with CG on an older factor (more pressure iterations than outer ones).
+struct Comparison {
+  double velocity = 0.0, pressure = 0.0;
+  int reused = 0;
+};
+
+Comparison compare(const Grid& grid, const Boundaries& bc, PressureSolver first, PressureSolver second,
+                   bool vary_porosity = true) {
+  GasSolverSettings settings;
+  settings.density = 1.19;
+  settings.viscosity = 1.8e-5;
+  settings.outer_tolerance = 1e-10;
+  settings.max_outer_iterations = 50;
+  settings.pressure_tolerance = 1e-12;
+  settings.pressure_solver = first;
+  GasSolver a(grid, bc, settings);
+  settings.pressure_solver = second;
+  GasSolver b(grid, bc, settings);
+  GasState sa = make_gas_state(grid), sb = make_gas_state(grid);
+  Rng rng(4);
+  Field eps_old = make_cell_field(grid, 0.6), eps_new = eps_old;
+  FaceField drag = make_face_field(grid);
+  Comparison result;
+  double t = 0.0;
+  for (int n = 0; n < 12; ++n) {
+    eps_old = eps_new;
+    if (vary_porosity)
+      for_each_cell(grid, [&](const Index3& c) { eps_new(c) = std::clamp(eps_old(c) + rng.uniform(-0.002, 0.002), 0.4, 1.0); });
+    for (int ax = 0; ax < 3; ++ax)
+      for (double& v : drag[ax].values()) v = rng.uniform(5e3, 2e4);
+    const PhaseCoupling coupling{&eps_old, &eps_new, &drag, nullptr};
+    const StepReport ra = a.step(sa, coupling, 2e-5, t);
+    const StepReport rb = b.step(sb, coupling, 2e-5, t);
+    t = ra.time;
+    if (ra.pressure_iterations > ra.outer_iterations) ++result.reused;
+    double du = 0.0, dp = 0.0, p_lo = 1e300, p_hi = -1e300;
+    for (int ax = 0; ax < 3; ++ax) {
+      if (!grid.is_active(ax)) continue;
+      const auto [lo, hi] = unknown_face_range(grid, bc, ax);
+      for_each_face(grid, ax, lo, hi, [&](const Index3& f) { du = std::max(du, std::abs(sa.velocity[ax](f) - sb.velocity[ax](f))); });
+    }
+    for_each_cell(grid, [&](const Index3& c) {
+      dp = std::max(dp, std::abs(sa.pressure(c) - sb.pressure(c)));
+      p_lo = std::min(p_lo, sb.pressure(c));
+      p_hi = std::max(p_hi, sb.pressure(c));
+    });
+    result.velocity = std::max(result.velocity, du / std::max(ra.velocity_scale, rb.velocity_scale));
+    result.pressure = std::max(result.pressure, dp / std::max(p_hi - p_lo, 1e-300));
+  }
+  std::printf("%s vs %s, %dD %d x %d x %d: max velocity difference %.2e of the scale, pressure %.2e of the range, %d steps on a reused factor\n",
+              std::string(name_of(pressure_solvers, first)).c_str(), std::string(name_of(pressure_solvers, second)).c_str(),
+              grid.dimension, grid.cells[0], grid.cells[1], grid.cells[2], result.velocity, result.pressure, result.reused);
+  return result;
+}
+
+// Both runs converge their outer iterations to 1e-10 of the velocity scale with pressure solves to
+// 1e-12; iterates that close to the same fixed point differ by about that much.
+constexpr double same_answer = 1e-8;
+
+TEST(PressureSolvers, ReusedBandFactorGivesTheAnswerOfAFreshFactorisation) {
+  const Box bed{{0, 0, 0}, {0.025, 0.025, 0.15}};
+  for (const Grid& grid : {Grid::planar(bed, 20, 120), Grid::box(bed, 6, 6, 36)}) {
+    SCOPED_TRACE(grid.dimension);
+    const Comparison c = compare(grid, Boundaries::fluidized_bed(0.4), PressureSolver::lagged_banded, PressureSolver::sparse_ldlt);
+    EXPECT_GT(c.reused, 0) << "the lagged path never reused a factor: nothing was tested";
+    EXPECT_LT(c.velocity, same_answer);
+    EXPECT_LT(c.pressure, same_answer);
+    const Comparison l = compare(grid, Boundaries::fluidized_bed(0.4), PressureSolver::lagged_ldlt, PressureSolver::sparse_ldlt);
+    EXPECT_GT(l.reused, 0);
+    EXPECT_LT(l.velocity, same_answer);
+    EXPECT_LT(l.pressure, same_answer);
+  }
+}
+
+TEST(PressureSolvers, BandNumberingWithPeriodicAxesAndAPinnedLevel) {
+  // Periodic along the longer axis x: the band runs along z (bandwidth 30, the wrap inside it).
+  Boundaries periodic_x = Boundaries::fluidized_bed(0.3);
+  periodic_x.at(0, 0).kind = periodic_x.at(0, 1).kind = BoundaryKind::periodic;
+  const Grid wide = Grid::planar({{0, 0, 0}, {0.06, 0.01, 0.02}}, 30, 10);
+  for (const PressureSolver s : {PressureSolver::banded, PressureSolver::lagged_banded}) {
+    const Comparison c = compare(wide, periodic_x, s, PressureSolver::sparse_ldlt);
+    EXPECT_LT(c.velocity, same_answer);
+    EXPECT_LT(c.pressure, same_answer);
+  }
+  // A closed box driven by a lid (no outlet: the pressure level pinned in cell 0; a fixed porosity,
+  // as a closed box needs), 3D, periodic in y.
+  Boundaries closed;
+  closed.at(1, 0).kind = closed.at(1, 1).kind = BoundaryKind::periodic;
+  closed.at(2, 1).velocity = {0.2, 0.0, 0.0};
+  const Grid box = Grid::box({{0, 0, 0}, {0.01, 0.01, 0.02}}, 4, 5, 8);
+  for (const PressureSolver s : {PressureSolver::banded, PressureSolver::lagged_banded}) {
+    const Comparison c = compare(box, closed, s, PressureSolver::sparse_ldlt, false);
+    EXPECT_LT(c.velocity, same_answer);
+    EXPECT_LT(c.pressure, same_answer);
+  }
+}
+
+}  // namespace
+}  // namespace bedmix::fluid
