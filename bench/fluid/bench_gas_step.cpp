@@ -29,27 +29,32 @@ struct BedFixture {
   FaceField drag;
   Rng rng{7};
   double t = 0.0;
-  double dt = 2e-5;
+  double dt;
   GasProperties gas{ideal_gas_density(1e5, 293.15), 1.8e-5};
 
-  static GasSolverSettings settings(PressureSolver solver, int outer) {
+  // dpm: the CFD-DEM paper case's gas settings (the solver's default tolerances, outer 1e-6 and
+  // pressure 1e-10, and its gas step of 5 x 2e-5 s) instead of the benchmark's 1e-4, 1e-8, 2e-5 s.
+  static GasSolverSettings settings(PressureSolver solver, int outer, bool dpm) {
     GasSolverSettings s;
     s.density = ideal_gas_density(1e5, 293.15);
     s.viscosity = 1.8e-5;
     s.max_outer_iterations = outer;
-    s.outer_tolerance = 1e-4;
-    s.pressure_tolerance = 1e-8;
+    if (!dpm) {
+      s.outer_tolerance = 1e-4;
+      s.pressure_tolerance = 1e-8;
+    }
     s.pressure_solver = solver;
     return s;
   }
 
-  BedFixture(const Grid& g, PressureSolver pressure_solver, int outer)
+  BedFixture(const Grid& g, PressureSolver pressure_solver, int outer, bool dpm = false)
       : grid(g),
-        solver(g, Boundaries::fluidized_bed(0.267 + 0.177), settings(pressure_solver, outer)),
+        solver(g, Boundaries::fluidized_bed(0.267 + 0.177), settings(pressure_solver, outer, dpm)),
         state(make_gas_state(g)),
         eps_old(make_cell_field(g, 1.0)),
         eps_new(make_cell_field(g, 1.0)),
-        drag(make_face_field(g)) {
+        drag(make_face_field(g)),
+        dt(dpm ? 1e-4 : 2e-5) {
     // A bed of height 0.04 m with a bubble-like void in it.
     for_each_cell(grid, [&](const Index3& c) {
       const Vec3 x = grid.cell_centre(c);
@@ -85,8 +90,8 @@ struct BedFixture {
   }
 };
 
-void run(benchmark::State& bench, const Grid& grid, PressureSolver solver, int outer) {
-  BedFixture bed(grid, solver, outer);
+void run(benchmark::State& bench, const Grid& grid, PressureSolver solver, int outer, bool dpm = false) {
+  BedFixture bed(grid, solver, outer, dpm);
   double linear = 0.0, total = 0.0, outer_sum = 0.0, pressure_sum = 0.0;
   for (auto _ : bench) {
     bench.PauseTiming();
@@ -163,8 +168,14 @@ void PressureSystem2D(benchmark::State& bench) {
 }
 BENCHMARK(PressureSystem2D)->ArgNames({"banded"})->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// The DPM paper case's 10 x 10 x 60 grid with its gas settings (dt 1e-4 s, tolerances 1e-6, 1e-10).
+void Step3DDpm(benchmark::State& s) {
+  run(s, Grid::box(bed_2d, 10, 10, 60), static_cast<PressureSolver>(s.range(0)), 20, true);
+}
+
 // range(0): PressureSolver (1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded); range(1): max outer iterations.
 BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
+BENCHMARK(Step3DDpm)->ArgNames({"solver"})->Arg(0)->Arg(4)->Arg(5)->Arg(6)->Unit(benchmark::kMillisecond);
 BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
 
 }  // namespace

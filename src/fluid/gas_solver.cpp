@@ -193,13 +193,18 @@ GasSolver::GasSolver(const Grid& grid, const Boundaries& boundaries, const GasSo
     : grid_(grid), boundaries_(boundaries), settings_(settings), work_(std::make_unique<Workspace>()) {
   settings_.validate();
   boundaries_.validate(grid_);
-  if (settings_.pressure_solver == PressureSolver::automatic)
-    // Measured (bench/results/fluid.md): a fresh LDLT factor each step wins on 20 x 120, CG with an
-    // earlier step's factor on 10 x 10 x 60; the factor's fill grows faster than the grid in 3D, so
-    // large grids use incomplete-Cholesky CG.
-    settings_.pressure_solver = grid_.cell_count() > 20000 ? PressureSolver::conjugate_gradient_ichol
-                                : grid_.dimension == 2     ? PressureSolver::banded
-                                                           : PressureSolver::lagged_ldlt;
+  if (settings_.pressure_solver == PressureSolver::automatic) {
+    // Measured (bench/results/fluid.md): the band factor, fresh every step, wins on 20 x 120 and on
+    // 10 x 10 x 60 (bandwidth 100). Its cost grows as cells x bandwidth^2, so wider bands use the
+    // sparse factor (2D) or CG on an earlier sparse factor (3D), and large grids (where any direct
+    // factor's fill is too large) incomplete-Cholesky CG.
+    std::size_t bandwidth = 0;
+    const bool band_possible = !band_numbering(grid_, boundaries_, bandwidth).empty();
+    settings_.pressure_solver = grid_.cell_count() > 20000               ? PressureSolver::conjugate_gradient_ichol
+                                : band_possible && bandwidth <= 128      ? PressureSolver::banded
+                                : grid_.dimension == 2                   ? PressureSolver::sparse_ldlt
+                                                                         : PressureSolver::lagged_ldlt;
+  }
   Workspace& w = *work_;
   if (is_banded(settings_.pressure_solver)) {
     std::size_t bandwidth = 0;
@@ -294,10 +299,6 @@ void GasSolver::load_state(std::istream& in) {
   const int own_kind = settings_.pressure_solver == PressureSolver::lagged_ldlt     ? 1
                        : settings_.pressure_solver == PressureSolver::lagged_banded ? 2
                                                                                      : 0;
-  if (lagged != own_kind)
-    throw Error(own_kind == 0 ? "the checkpoint's gas solver used a lagged factor, this one does not"
-                              : "the checkpoint's gas solver used another kind of lagged factor",
-                "checkpoint", "resume with the case the checkpoint was written by");
   std::uint64_t size = 0;
   get(in, size);
   const auto n = static_cast<Eigen::Index>(grid_.cell_count());
@@ -309,6 +310,9 @@ void GasSolver::load_state(std::istream& in) {
   in.read(reinterpret_cast<char*>(cols.data()), static_cast<std::streamsize>(size * sizeof(Eigen::Index)));
   in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(size * sizeof(double)));
   if (!in) throw Error("the checkpoint ends early", "checkpoint (gas solver)", "the file is truncated; resume from an older one");
+  // A factor of another solver (e.g. a checkpoint of lagged_ldlt, the 3D default before banded):
+  // this solver factorises afresh; the run continues within the solver tolerance, not bit for bit.
+  if (lagged != own_kind) return;
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(size);
   for (std::size_t k = 0; k < size; ++k) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -170,6 +171,53 @@ TEST(PressureSolvers, BandNumberingWithPeriodicAxesAndAPinnedLevel) {
     EXPECT_LT(c.velocity, same_answer);
     EXPECT_LT(c.pressure, same_answer);
   }
+}
+
+// save_state/load_state: a solver loaded from a checkpoint continues bit for bit (the lagged
+// solvers carry their factor's matrix); a checkpoint of another solver's factor is accepted and
+// ignored.
+TEST(PressureSolvers, CheckpointContinuesBitForBit) {
+  const Grid grid = Grid::box({{0, 0, 0}, {0.025, 0.025, 0.15}}, 5, 5, 30);
+  const Boundaries bc = Boundaries::fluidized_bed(0.4);
+  GasSolverSettings settings;
+  settings.density = 1.19;
+  Rng rng(9);
+  Field eps_old = make_cell_field(grid, 0.6), eps_new = eps_old;
+  FaceField drag = make_face_field(grid, 1e4);
+  const auto step = [&](GasSolver& solver, GasState& state, int n) {
+    for_each_cell(grid, [&](const Index3& c) { eps_new(c) = 0.6 + 0.01 * std::sin(0.3 * n + c[0] + 2 * c[2]); });
+    for_each_cell(grid, [&](const Index3& c) { eps_old(c) = 0.6 + 0.01 * std::sin(0.3 * (n - 1) + c[0] + 2 * c[2]); });
+    solver.step(state, {&eps_old, &eps_new, &drag, nullptr}, 1e-4, 1e-4 * n);
+  };
+  for (const PressureSolver kind : {PressureSolver::lagged_banded, PressureSolver::lagged_ldlt, PressureSolver::banded}) {
+    SCOPED_TRACE(std::string(name_of(pressure_solvers, kind)));
+    settings.pressure_solver = kind;
+    GasSolver straight(grid, bc, settings);
+    GasState state = make_gas_state(grid);
+    for (int n = 1; n <= 6; ++n) step(straight, state, n);
+    std::stringstream checkpoint;
+    straight.save_state(checkpoint);
+    GasState copy = state;
+    GasSolver resumed(grid, bc, settings);
+    resumed.load_state(checkpoint);
+    for (int n = 7; n <= 12; ++n) {
+      step(straight, state, n);
+      step(resumed, copy, n);
+    }
+    for (int a = 0; a < 3; ++a) EXPECT_TRUE(state.velocity[a].values() == copy.velocity[a].values()) << "u_" << a;
+    EXPECT_TRUE(state.pressure.values() == copy.pressure.values());
+  }
+  // A lagged_ldlt checkpoint into a banded solver: accepted, the factor ignored.
+  settings.pressure_solver = PressureSolver::lagged_ldlt;
+  GasSolver old_default(grid, bc, settings);
+  GasState state = make_gas_state(grid);
+  for (int n = 1; n <= 3; ++n) step(old_default, state, n);
+  std::stringstream checkpoint;
+  old_default.save_state(checkpoint);
+  settings.pressure_solver = PressureSolver::banded;
+  GasSolver banded(grid, bc, settings);
+  EXPECT_NO_THROW(banded.load_state(checkpoint));
+  EXPECT_NO_THROW(step(banded, state, 4));
 }
 
 }  // namespace
