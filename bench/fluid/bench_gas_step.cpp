@@ -1,7 +1,10 @@
 // One gas time step (all outer iterations) on the paper's 20 x 120 grid and on 10 x 10 x 60, with a
 // bubbling-bed-like porosity field that changes every step and Beetstra drag from the current slip.
 // Counters: linear_share (pressure solver time / step time), outer iterations and pressure
-// iterations per step.
+// iterations per step. Step3DDpm: 10 x 10 x 60 with the CFD-DEM paper case's gas settings.
+// PressureSystem2D: the 20 x 120 pressure matrix alone (one factorisation, three solves).
+// The issue-4 figures (bench/results/fluid.md):
+//   bench_fluid --benchmark_filter='Step2D/solver:0/|Step3D/solver:0/|Step3DDpm/solver:0|PressureSystem2D' --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -173,10 +176,10 @@ void Step3DDpm(benchmark::State& s) {
   run(s, Grid::box(bed_2d, 10, 10, 60), static_cast<PressureSolver>(s.range(0)), 20, true);
 }
 
-// range(0): PressureSolver (1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded); range(1): max outer iterations.
-BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
+// range(0): PressureSolver (0 auto, 1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded); range(1): max outer iterations.
+BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
 BENCHMARK(Step3DDpm)->ArgNames({"solver"})->Arg(0)->Arg(4)->Arg(5)->Arg(6)->Unit(benchmark::kMillisecond);
-BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
+BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace bedmix::fluid

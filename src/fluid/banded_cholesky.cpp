@@ -17,7 +17,8 @@ BandedCholesky::BandedCholesky(std::size_t n, std::size_t bandwidth)
       diagonal_(n, 0.0),
       inverse_pivot_(n, 0.0),
       below_(n * stride_, 0.0),
-      work_(n + width_ + 1, 0.0) {}
+      rows_(n * width_, 0.0),
+      work_(n + 2 * width_ + 1, 0.0) {}
 
 void BandedCholesky::clear() {
   std::fill(diagonal_.begin(), diagonal_.end(), 0.0);
@@ -51,15 +52,20 @@ bool BandedCholesky::factorize() {
       for (std::size_t t = 0; t < length; ++t) target[t] -= source[t] * l_k;
     }
   }
+  for (std::size_t k = 0; k < n_; ++k) {  // rows_ from the columns
+    const double* col = base + k * stride_;
+    const std::size_t m = std::min(b_, n_ - 1 - k);
+    for (std::size_t t = 0; t < m; ++t) rows_[(k + 1 + t) * width_ + (width_ - 1 - t)] = col[t];
+  }
   factorized_ = true;
   return true;
 }
 
 void BandedCholesky::solve(std::span<const double> b, std::span<double> x) const {
-  double* const y = work_.data();  // y[n..] stays zero
+  double* const y = work_.data() + width_;  // y[-width_..-1] and y[n..] stay zero
   std::copy(b.begin(), b.end(), y);
   const double* const base = below_.data();
-  for (std::size_t j = 0; j < n_; ++j) {  // L y = b, column by column (axpy)
+  for (std::size_t j = 0; j < n_; ++j) {  // L y = b, column by column
     const double v = y[j] * inverse_pivot_[j];
     y[j] = v;
     const double* __restrict col = base + j * stride_;
@@ -67,13 +73,14 @@ void BandedCholesky::solve(std::span<const double> b, std::span<double> x) const
 #pragma omp simd
     for (std::size_t t = 0; t < width_; ++t) rest[t] -= col[t] * v;
   }
-  for (std::size_t j = n_; j-- > 0;) {  // L^T x = y, row by row (dot products)
-    const double* __restrict col = base + j * stride_;
-    const double* __restrict rest = y + j + 1;
-    double s = 0.0;
-#pragma omp simd reduction(+ : s)
-    for (std::size_t t = 0; t < width_; ++t) s += col[t] * rest[t];
-    y[j] = (y[j] - s) * inverse_pivot_[j];
+  const double* const rows = rows_.data();
+  for (std::size_t j = n_; j-- > 0;) {  // L^T x = y, row by row of L (the columns of L^T)
+    const double v = y[j] * inverse_pivot_[j];
+    y[j] = v;
+    const double* __restrict row = rows + j * width_;
+    double* __restrict rest = y + j - width_;
+#pragma omp simd
+    for (std::size_t u = 0; u < width_; ++u) rest[u] -= row[u] * v;
   }
   std::copy(y, y + n_, x.begin());
 }
