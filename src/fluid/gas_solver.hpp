@@ -33,10 +33,10 @@ inline constexpr std::array<Named<ConvectionScheme>, 3> convection_schemes{{
     {"superbee", ConvectionScheme::superbee},
 }};
 
-/// Eigen's solvers for the pressure-correction system (symmetric positive definite).
+/// Solvers for the pressure-correction system (symmetric positive definite): Eigen's and the band Cholesky.
 enum class PressureSolver { automatic, conjugate_gradient_ichol, bicgstab_ilut, sparse_ldlt, lagged_ldlt, banded, lagged_banded };
 inline constexpr std::array<Named<PressureSolver>, 7> pressure_solvers{{
-    {"auto", PressureSolver::automatic},  // 2D: banded, 3D: lagged_ldlt, > 20000 cells: cg_ichol
+    {"auto", PressureSolver::automatic},  // banded (bandwidth <= 128), else ldlt (2D) / lagged_ldlt (3D); > 20000 cells: cg_ichol
     {"cg_ichol", PressureSolver::conjugate_gradient_ichol},  // ConjugateGradient + IncompleteCholesky
     {"bicgstab_ilut", PressureSolver::bicgstab_ilut},        // BiCGSTAB + IncompleteLUT
     {"ldlt", PressureSolver::sparse_ldlt},                   // SimplicialLDLT (direct, AMD ordering)
