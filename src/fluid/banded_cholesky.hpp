@@ -8,6 +8,7 @@
 // zero-padded to a multiple of 8 and beyond, so that every inner loop runs over whole SIMD
 // vectors (the padding stays zero and adds nothing). On the paper's 20 x 120 grid this is several
 // times faster than a general sparse factor (bench/results/fluid.md).
+#include <cassert>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -27,6 +28,7 @@ class BandedCholesky {
   void clear();
   /// A(i, j) += value for i >= j, i - j <= bandwidth (the lower triangle only; A is symmetric).
   void add_lower(std::size_t i, std::size_t j, double value) {
+    assert(i < n_ && i >= j && i - j <= b_);
     if (i == j)
       diagonal_[j] += value;
     else
@@ -34,6 +36,7 @@ class BandedCholesky {
   }
   /// A(i, j) before factorize(), L(i, j) after (i >= j).
   double lower(std::size_t i, std::size_t j) const {
+    assert(i < n_ && i >= j && i - j <= b_);
     return i == j ? diagonal_[j] : below_[j * stride_ + (i - j - 1)];
   }
 
