@@ -1,13 +1,22 @@
 // One gas time step (all outer iterations) on the paper's 20 x 120 grid and on 10 x 10 x 60, with a
 // bubbling-bed-like porosity field that changes every step and Beetstra drag from the current slip.
 // Counters: linear_share (pressure solver time / step time), outer iterations and pressure
-// iterations per step.
+// iterations per step. Step3DDpm: 10 x 10 x 60 with the CFD-DEM paper case's gas settings.
+// PressureSystem2D: the 20 x 120 pressure matrix alone (one factorisation, three solves).
+// The issue-4 figures (bench/results/fluid.md):
+//   bench_fluid --benchmark_filter='Step2D/solver:0/|Step3D/solver:0/|Step3DDpm/solver:0|PressureSystem2D' --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <vector>
+
 #include "closures/drag.hpp"
+#include "fluid/banded_cholesky.hpp"
 #include "core/rng.hpp"
 #include "fluid/gas.hpp"
 #include "fluid/gas_solver.hpp"
@@ -23,27 +32,32 @@ struct BedFixture {
   FaceField drag;
   Rng rng{7};
   double t = 0.0;
-  double dt = 2e-5;
+  double dt;
   GasProperties gas{ideal_gas_density(1e5, 293.15), 1.8e-5};
 
-  static GasSolverSettings settings(PressureSolver solver, int outer) {
+  // dpm: the CFD-DEM paper case's gas settings (the solver's default tolerances, outer 1e-6 and
+  // pressure 1e-10, and its gas step of 5 x 2e-5 s) instead of the benchmark's 1e-4, 1e-8, 2e-5 s.
+  static GasSolverSettings settings(PressureSolver solver, int outer, bool dpm) {
     GasSolverSettings s;
     s.density = ideal_gas_density(1e5, 293.15);
     s.viscosity = 1.8e-5;
     s.max_outer_iterations = outer;
-    s.outer_tolerance = 1e-4;
-    s.pressure_tolerance = 1e-8;
+    if (!dpm) {
+      s.outer_tolerance = 1e-4;
+      s.pressure_tolerance = 1e-8;
+    }
     s.pressure_solver = solver;
     return s;
   }
 
-  BedFixture(const Grid& g, PressureSolver pressure_solver, int outer)
+  BedFixture(const Grid& g, PressureSolver pressure_solver, int outer, bool dpm = false)
       : grid(g),
-        solver(g, Boundaries::fluidized_bed(0.267 + 0.177), settings(pressure_solver, outer)),
+        solver(g, Boundaries::fluidized_bed(0.267 + 0.177), settings(pressure_solver, outer, dpm)),
         state(make_gas_state(g)),
         eps_old(make_cell_field(g, 1.0)),
         eps_new(make_cell_field(g, 1.0)),
-        drag(make_face_field(g)) {
+        drag(make_face_field(g)),
+        dt(dpm ? 1e-4 : 2e-5) {
     // A bed of height 0.04 m with a bubble-like void in it.
     for_each_cell(grid, [&](const Index3& c) {
       const Vec3 x = grid.cell_centre(c);
@@ -79,8 +93,8 @@ struct BedFixture {
   }
 };
 
-void run(benchmark::State& bench, const Grid& grid, PressureSolver solver, int outer) {
-  BedFixture bed(grid, solver, outer);
+void run(benchmark::State& bench, const Grid& grid, PressureSolver solver, int outer, bool dpm = false) {
+  BedFixture bed(grid, solver, outer, dpm);
   double linear = 0.0, total = 0.0, outer_sum = 0.0, pressure_sum = 0.0;
   for (auto _ : bench) {
     bench.PauseTiming();
@@ -108,9 +122,64 @@ void Step3D(benchmark::State& s) {
   run(s, Grid::box(bed_2d, 10, 10, 60), static_cast<PressureSolver>(s.range(0)), static_cast<int>(s.range(1)));
 }
 
-// range(0): PressureSolver (1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt); range(1): max outer iterations.
-BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
-BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
+// The pressure system alone: a 5-point matrix on nx x nz cells with coefficients varying by 10x
+// (outlet on top), one factorisation and three solves, as in a step with three outer iterations.
+// range(0): 0 Eigen SimplicialLDLT (AMD, pattern analysed once), 1 BandedCholesky.
+void PressureSystem2D(benchmark::State& bench) {
+  const int nx = 20, nz = 120, n = nx * nz;
+  Rng rng{3};
+  std::vector<double> cx(static_cast<std::size_t>(n)), cz(static_cast<std::size_t>(n));
+  for (auto& c : cx) c = 1.0 + 9.0 * rng.uniform();
+  for (auto& c : cz) c = 1.0 + 9.0 * rng.uniform();
+  std::vector<Eigen::Triplet<double>> t;
+  const auto at = [&](int i, int k) { return i + nx * k; };
+  for (int k = 0; k < nz; ++k)
+    for (int i = 0; i < nx; ++i) {
+      const int r = at(i, k);
+      const auto couple = [&](int q, double c) {
+        t.emplace_back(r, r, c);
+        t.emplace_back(q, q, c);
+        t.emplace_back(r, q, -c);
+        t.emplace_back(q, r, -c);
+      };
+      if (i > 0) couple(at(i - 1, k), cx[static_cast<std::size_t>(r)]);
+      if (k > 0) couple(at(i, k - 1), cz[static_cast<std::size_t>(r)]);
+      if (k == nz - 1) t.emplace_back(r, r, 2.0 * cz[static_cast<std::size_t>(r)]);
+    }
+  Eigen::SparseMatrix<double> a(n, n);
+  a.setFromTriplets(t.begin(), t.end());
+  Eigen::VectorXd b = Eigen::VectorXd::Random(n), x(n);
+  const bool banded = bench.range(0) == 1;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt;
+  ldlt.analyzePattern(a);
+  BandedCholesky band(static_cast<std::size_t>(n), static_cast<std::size_t>(nx));
+  for (auto _ : bench) {
+    if (banded) {
+      band.clear();
+      for (int j = 0; j < n; ++j)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(a, j); it; ++it)
+          if (it.row() >= j) band.add_lower(static_cast<std::size_t>(it.row()), static_cast<std::size_t>(j), it.value());
+      band.factorize();
+      for (int s = 0; s < 3; ++s) band.solve({b.data(), static_cast<std::size_t>(n)}, {x.data(), static_cast<std::size_t>(n)});
+    } else {
+      ldlt.factorize(a);
+      for (int s = 0; s < 3; ++s) x = ldlt.solve(b);
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  bench.counters["residual"] = (a * x - b).norm() / b.norm();
+}
+BENCHMARK(PressureSystem2D)->ArgNames({"banded"})->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The DPM paper case's 10 x 10 x 60 grid with its gas settings (dt 1e-4 s, tolerances 1e-6, 1e-10).
+void Step3DDpm(benchmark::State& s) {
+  run(s, Grid::box(bed_2d, 10, 10, 60), static_cast<PressureSolver>(s.range(0)), 20, true);
+}
+
+// range(0): PressureSolver (0 auto, 1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded); range(1): max outer iterations.
+BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
+BENCHMARK(Step3DDpm)->ArgNames({"solver"})->Arg(0)->Arg(4)->Arg(5)->Arg(6)->Unit(benchmark::kMillisecond);
+BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace bedmix::fluid
