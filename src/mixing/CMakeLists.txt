@@ -7,3 +7,6 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
     target_compile_options(bedmix_mixing PRIVATE -Wno-maybe-uninitialized)
   endif()
 endif()
+# The neighbour searches rank by squared distances that must be bit-identical however the compiler
+# inlines or vectorises them (see neighbours.cpp): no fused multiply-adds there.
+set_source_files_properties(neighbours.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -4,9 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <exception>
 #include <numeric>
-#include <thread>
 #include <utility>
 
 #include "core/error.hpp"
@@ -441,26 +439,10 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
     return Error(method + ": " + e.problem(), where, e.hint());
   };
 
-  // The k-d tree of the current frame is built on its own thread while the other methods run;
-  // the nearest-neighbour queries come last. (jthread joins on every exit path.)
   const bool nn = std::find(o.methods.begin(), o.methods.end(), Method::nearest_neighbours) != o.methods.end();
   if (nn && n <= static_cast<std::size_t>(o.neighbours)) {
     throw Error("nearest_neighbours: " + std::to_string(n) + " particles, fewer than neighbours + 1 = " +
                     std::to_string(o.neighbours + 1), where, "use fewer neighbours");
-  }
-  PointSet nn_points;
-  std::unique_ptr<NeighbourTree> nn_tree;
-  std::exception_ptr nn_failure;
-  std::jthread nn_builder;
-  if (nn) {
-    nn_points = pack(current, active, data_dims);
-    nn_builder = std::jthread([&] {
-      try {
-        nn_tree = std::make_unique<NeighbourTree>(nn_points);
-      } catch (...) {
-        nn_failure = std::current_exception();
-      }
-    });
   }
 
   std::vector<Method> order;
@@ -504,18 +486,17 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
       }
       case Method::nearest_neighbours: {
         const auto k = static_cast<std::size_t>(o.neighbours);
-        nn_builder.join();
-        if (nn_failure) std::rethrow_exception(nn_failure);
         // Unlike neighbours per particle and colouring, from one search for all colourings.
+        const PointSet points = pack(current, active, data_dims);
         std::vector<std::uint8_t> unlike(n * colourings);
-        nn_tree->for_each_k_nearest(o.neighbours, [&](std::size_t i, std::span<const std::uint32_t> nb) {
-                             for (std::size_t c = 0; c < colourings; ++c) {
-                               const std::uint8_t mine = colour[c][i];
-                               unsigned count = 0;
-                               for (std::uint32_t j : nb) count += colour[c][j] != mine;
-                               unlike[i * colourings + c] = static_cast<std::uint8_t>(count);
-                             }
-                           });
+        NeighbourSearch(points).for_each_k_nearest(o.neighbours, [&](std::size_t i, std::span<const std::uint32_t> nb) {
+          for (std::size_t c = 0; c < colourings; ++c) {
+            const std::uint8_t mine = colour[c][i];
+            unsigned count = 0;
+            for (std::uint32_t j : nb) count += colour[c][j] != mine;
+            unlike[i * colourings + c] = static_cast<std::uint8_t>(count);
+          }
+        });
         for (std::size_t c = 0; c < colourings; ++c) {
           std::uint64_t total = 0;  // an integer sum: the same for any thread count
           for (std::size_t i = 0; i < n; ++i) total += unlike[i * colourings + c];
