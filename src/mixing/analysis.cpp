@@ -445,6 +445,13 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
                     std::to_string(o.neighbours + 1), where, "use fewer neighbours");
   }
 
+  // The current frame's coordinates packed once for the methods that need them (k-NN, random pairs, Doucet).
+  std::optional<PointSet> packed;
+  const auto points_now = [&]() -> const PointSet& {
+    if (!packed) packed = pack(current, active, data_dims);
+    return *packed;
+  };
+
   std::vector<Method> order;
   for (Method m : o.methods) {
     if (m != Method::nearest_neighbours) order.push_back(m);
@@ -487,15 +494,21 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
       case Method::nearest_neighbours: {
         const auto k = static_cast<std::size_t>(o.neighbours);
         // Unlike neighbours per particle and colouring, from one search for all colourings.
-        const PointSet points = pack(current, active, data_dims);
+        // All colourings of a particle as the bits of one byte: one random access per neighbour.
+        BEDMIX_ASSERT(colourings <= 8);
+        std::vector<std::uint8_t> bits(n, 0);
+        for (std::size_t c = 0; c < colourings; ++c) {
+          for (std::size_t i = 0; i < n; ++i) bits[i] = static_cast<std::uint8_t>(bits[i] | (colour[c][i] << c));
+        }
         std::vector<std::uint8_t> unlike(n * colourings);
-        NeighbourSearch(points).for_each_k_nearest(o.neighbours, [&](std::size_t i, std::span<const std::uint32_t> nb) {
-          for (std::size_t c = 0; c < colourings; ++c) {
-            const std::uint8_t mine = colour[c][i];
-            unsigned count = 0;
-            for (std::uint32_t j : nb) count += colour[c][j] != mine;
-            unlike[i * colourings + c] = static_cast<std::uint8_t>(count);
+        NeighbourSearch(points_now()).for_each_k_nearest(o.neighbours, [&](std::size_t i, std::span<const std::uint32_t> nb) {
+          std::array<unsigned, 8> count{};
+          const unsigned mine = bits[i];
+          for (std::uint32_t j : nb) {
+            const unsigned differ = bits[j] ^ mine;
+            for (std::size_t c = 0; c < colourings; ++c) count[c] += (differ >> c) & 1u;
           }
+          for (std::size_t c = 0; c < colourings; ++c) unlike[i * colourings + c] = static_cast<std::uint8_t>(count[c]);
         });
         for (std::size_t c = 0; c < colourings; ++c) {
           std::uint64_t total = 0;  // an integer sum: the same for any thread count
@@ -545,7 +558,7 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
           for (std::size_t i = 0; i < n; ++i) x[i] = current[active[i]][d];
           random_axis[static_cast<std::size_t>(ai)] = mean_abs_difference_all_pairs(x);
         }
-        const PointSet points = pack(current, active, data_dims);
+        const PointSet& points = points_now();
         const double random_full = n < o.exact_random_pairs_below
                                        ? mean_distance_all_pairs(points.coordinates, points.dimension)
                                        : mean_distance_sampled_pairs(points.coordinates, points.dimension,
@@ -568,7 +581,7 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
       }
       case Method::doucet: {
         try {
-          const PointSet now = pack(current, active, data_dims);
+          const PointSet& now = points_now();
           const PointSet then = pack(reference_positions, active, data_dims);
           const double lambda = doucet_largest_eigenvalue(now.coordinates, then.coordinates, now.dimension);
           if (is_reference) doucet_reference = lambda;
@@ -627,14 +640,15 @@ void Analysis::add(const Snapshot& frame) {
     s = std::move(fresh);
   } else {
     const std::size_t nref = s.ids.size();
-    std::vector<Vec3> current;
+    // Same particles in the same order (the common case): the frame's positions as they are.
+    const std::vector<Vec3>* current = &frame.positions;
+    std::vector<Vec3> matched;
     std::vector<std::uint8_t> alive = s.alive;
     std::size_t dropped = 0, ignored = 0;
-    if (frame.ids == s.ids) {
-      current = frame.positions;  // same particles in the same order: the common case
-    } else {
+    if (frame.ids != s.ids) {
+      current = &matched;
       auto [sorted, order] = sort_ids(frame.ids, where);
-      current.assign(nref, Vec3{});
+      matched.assign(nref, Vec3{});
       std::vector<std::uint8_t> present(nref, 0);
       std::size_t i = 0, j = 0;
       std::int64_t example_missing = 0, example_extra = 0;
@@ -648,7 +662,7 @@ void Analysis::add(const Snapshot& frame) {
           ++j;
         } else {
           const std::uint32_t r = s.sorted_to_reference[i];
-          current[r] = frame.positions[order[j]];
+          matched[r] = frame.positions[order[j]];
           present[r] = 1;
           ++i;
           ++j;
@@ -686,7 +700,7 @@ void Analysis::add(const Snapshot& frame) {
                     "the analysis by type needs both types; check the ids");
       }
     }
-    s.compute(frame, current, active, alive, false, where, pending);
+    s.compute(frame, *current, active, alive, false, where, pending);
     if (dropped || ignored != s.last_ignored) {
       std::string text = where + ": ";
       if (dropped) {

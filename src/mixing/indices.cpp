@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -42,6 +43,33 @@ CellOccupancy occupy_cells(std::span<const std::uint64_t> cell,
   const std::size_t n = cell.size();
   const std::size_t colourings = black_by_colouring.size();
   BEDMIX_ASSERT(colourings <= 8);
+  CellOccupancy occ;
+  occ.particles = n;
+  occ.black.resize(colourings);
+  occ.black_total.assign(colourings, 0);
+  const std::uint64_t top = n == 0 ? 0 : *std::max_element(cell.begin(), cell.end());
+  if (n > 0 && top < 4 * static_cast<std::uint64_t>(n)) {
+    // Few enough cell numbers: count per cell number, then list the occupied cells in increasing
+    // number, exactly as the sort below does, in O(n + cells).
+    const std::size_t cells = static_cast<std::size_t>(top) + 1;
+    std::vector<std::uint32_t> count(cells, 0);
+    std::vector<std::vector<std::uint32_t>> black(colourings, std::vector<std::uint32_t>(cells, 0));
+    for (std::size_t i = 0; i < n; ++i) ++count[cell[i]];
+    for (std::size_t c = 0; c < colourings; ++c) {
+      const std::span<const std::uint8_t> b = black_by_colouring[c];
+      std::vector<std::uint32_t>& bc = black[c];
+      for (std::size_t i = 0; i < n; ++i) bc[cell[i]] += b[i] ? 1u : 0u;
+    }
+    for (std::size_t id = 0; id < cells; ++id) {
+      if (count[id] == 0) continue;
+      occ.count.push_back(count[id]);
+      for (std::size_t c = 0; c < colourings; ++c) {
+        occ.black[c].push_back(black[c][id]);
+        occ.black_total[c] += black[c][id];
+      }
+    }
+    return occ;
+  }
   // Pack (cell, colour bits) into one key and sort: runs of equal cell then give the counts.
   std::vector<std::uint64_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -50,10 +78,6 @@ CellOccupancy occupy_cells(std::span<const std::uint64_t> cell,
     key[i] = (cell[i] << 8) | bits;
   }
   std::sort(key.begin(), key.end());
-  CellOccupancy occ;
-  occ.particles = n;
-  occ.black.resize(colourings);
-  occ.black_total.assign(colourings, 0);
   for (std::size_t i = 0; i < n;) {
     const std::uint64_t c = key[i] >> 8;
     std::uint32_t m = 0;
@@ -143,11 +167,51 @@ double lacey_paper_expected_random_variance(std::span<const std::size_t> occupan
   return black_fraction * (1.0 - black_fraction) * sum / (static_cast<double>(occupancy.size()) - 1.0);
 }
 
+namespace {
+
+// Sorts finite doubles ascending: an LSD radix sort (six passes of 11 bits, the passes whose digit
+// is the same for all values skipped) of the bit patterns mapped to unsigned integers of the same
+// order. The result is the array std::sort gives (it may order -0 and +0 differently, which are
+// equal values): several times faster for 10^6 values.
+std::vector<double> sorted_values(std::span<const double> values) {
+  const std::size_t n = values.size();
+  constexpr int bits = 11, passes = 6;
+  constexpr std::uint64_t sign = 1ull << 63, mask = (1u << bits) - 1;
+  std::vector<std::uint64_t> a(n), b(n);
+  std::vector<std::array<std::uint32_t, 1u << bits>> count(passes);
+  for (auto& c : count) c.fill(0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto u = std::bit_cast<std::uint64_t>(values[i]);
+    const std::uint64_t key = (u & sign) ? ~u : (u | sign);
+    a[i] = key;
+    for (int p = 0; p < passes; ++p) ++count[static_cast<std::size_t>(p)][(key >> (bits * p)) & mask];
+  }
+  for (int p = 0; p < passes; ++p) {
+    auto& c = count[static_cast<std::size_t>(p)];
+    if (n == 0 || c[(a[0] >> (bits * p)) & mask] == n) continue;  // one digit for all: nothing to do
+    std::uint32_t offset = 0;
+    for (auto& v : c) {
+      const std::uint32_t m = v;
+      v = offset;
+      offset += m;
+    }
+    for (std::size_t i = 0; i < n; ++i) b[c[(a[i] >> (bits * p)) & mask]++] = a[i];
+    a.swap(b);
+  }
+  std::vector<double> sorted(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t key = a[i];
+    sorted[i] = std::bit_cast<double>((key & sign) ? (key & ~sign) : ~key);
+  }
+  return sorted;
+}
+
+}  // namespace
+
 double mean_abs_difference_all_pairs(std::span<const double> values) {
   const std::size_t n = values.size();
   if (n < 2) return 0.0;
-  std::vector<double> sorted(values.begin(), values.end());
-  std::sort(sorted.begin(), sorted.end());
+  const std::vector<double> sorted = sorted_values(values);
   // Subtract the mean first so that the signed weights do not cancel large offsets.
   const double mean = std::accumulate(sorted.begin(), sorted.end(), 0.0) / static_cast<double>(n);
   long double sum = 0;
@@ -201,13 +265,26 @@ double mean_distance_sampled_pairs(std::span<const double> coordinates, int dime
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::ptrdiff_t b = 0; b < nb; ++b) {
     Rng rng(seed ^ (0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(b) + 1)));
-    double s = 0;
-    const std::size_t end = std::min(n, (static_cast<std::size_t>(b) + 1) * block);
-    for (std::size_t i = static_cast<std::size_t>(b) * block; i < end; ++i) {
+    const std::size_t begin = static_cast<std::size_t>(b) * block;
+    const std::size_t end = std::min(n, begin + block);
+    // The partners first (the same draws in the same order), then the distances in that order with
+    // the partners' coordinates prefetched ahead: the sum is the same, the cache misses overlap.
+    std::vector<std::size_t> other;
+    other.reserve((end - begin) * static_cast<std::size_t>(pairs_per_point));
+    for (std::size_t i = begin; i < end; ++i) {
       for (int p = 0; p < pairs_per_point; ++p) {
         std::size_t k = rng.below(n - 1);
         if (k >= i) ++k;  // uniform over the others
-        s += distance(coordinates.data() + i * dim, coordinates.data() + k * dim, dimension);
+        other.push_back(k);
+      }
+    }
+    constexpr std::size_t ahead = 16;
+    double s = 0;
+    std::size_t t = 0;
+    for (std::size_t i = begin; i < end; ++i) {
+      for (int p = 0; p < pairs_per_point; ++p, ++t) {
+        if (t + ahead < other.size()) __builtin_prefetch(coordinates.data() + other[t + ahead] * dim);
+        s += distance(coordinates.data() + i * dim, coordinates.data() + other[t] * dim, dimension);
       }
     }
     block_sum[static_cast<std::size_t>(b)] = s;

@@ -1,7 +1,11 @@
 // Exact properties of the index kernels (indices.hpp) on constructed data.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <numeric>
+#include <span>
 #include <numbers>
 
 #include "core/error.hpp"
@@ -24,6 +28,44 @@ TEST(MeanAbsDifference, EqualsBruteForceOverAllPairs) {
     const double brute = static_cast<double>(sum / (0.5L * n * (n - 1)));
     EXPECT_NEAR(mean_abs_difference_all_pairs(x), brute, 1e-12 * brute) << "n = " << n;
   }
+}
+
+TEST(MeanAbsDifference, RadixSortedSumEqualsTheStdSortFormulaBitForBit) {
+  // Values of both signs, zeros of both signs, ties, tiny and large magnitudes: the radix sort
+  // must give the array std::sort gives, so the sum is bit-identical to the formula on it.
+  Rng rng(8);
+  std::vector<double> x(20000);
+  for (auto& v : x) v = rng.uniform(-1, 1) * std::pow(10.0, std::floor(rng.uniform(-30, 30)));
+  for (std::size_t i = 0; i < 200; ++i) x[i] = i % 2 ? 0.0 : -0.0;
+  for (std::size_t i = 200; i < 400; ++i) x[i] = x[i + 1000];
+  std::vector<double> sorted = x;
+  std::sort(sorted.begin(), sorted.end());
+  const double n = static_cast<double>(x.size());
+  const double mean = std::accumulate(sorted.begin(), sorted.end(), 0.0) / n;
+  long double sum = 0;
+  for (std::size_t k = 0; k < sorted.size(); ++k) {
+    sum += static_cast<long double>(2.0 * static_cast<double>(k) - n + 1.0) * static_cast<long double>(sorted[k] - mean);
+  }
+  EXPECT_EQ(mean_abs_difference_all_pairs(x), static_cast<double>(sum) / (0.5 * n * (n - 1)));
+}
+
+TEST(Lacey, CountingAndSortingOccupanciesAgree) {
+  // Dense cell numbers are counted per number, sparse ones sorted: the same occupancies.
+  Rng rng(12);
+  std::vector<std::uint64_t> dense(5000), sparse(5000);
+  std::vector<std::uint8_t> black(5000), other(5000);
+  for (std::size_t i = 0; i < dense.size(); ++i) {
+    dense[i] = rng.below(400);
+    sparse[i] = dense[i] * 1000003;  // above 4 n: the sorting path
+    black[i] = static_cast<std::uint8_t>(rng.below(2));
+    other[i] = static_cast<std::uint8_t>(rng.below(2));
+  }
+  const std::array<std::span<const std::uint8_t>, 2> colourings{black, other};
+  const CellOccupancy a = occupy_cells(dense, colourings), b = occupy_cells(sparse, colourings);
+  EXPECT_EQ(a.count, b.count);
+  EXPECT_EQ(a.black, b.black);
+  EXPECT_EQ(a.black_total, b.black_total);
+  EXPECT_EQ(a.count.size(), 400u);
 }
 
 TEST(MeanDistance, AllPairsEqualsBruteForceAndSampledIsReproducible) {
