@@ -1,6 +1,8 @@
 // Mixing analysis speed and memory (results in bench/results/mixing.md):
 //  - BM_AddFrame: add() of one frame of 10^6 particles after the reference frame, the paper's four
 //    methods (or all six) on three axes; target <= 1 s wall on the 2-core test machine.
+//  - BM_KNearest: the k = 12 nearest neighbours of the 10^6 points of such a frame, build and
+//    queries, with the cell grid (0) and the nanoflann k-d tree (1) (mixing/neighbours.hpp).
 //  - BM_Stream100Frames: 100 frames of 10^6 particles streamed through one Analysis; reports the
 //    peak resident set (getrusage), target < 1 GiB. Run it alone (--benchmark_filter) so the
 //    peak belongs to it.
@@ -10,6 +12,7 @@
 #include <cmath>
 
 #include "mixing/analysis.hpp"
+#include "mixing/neighbours.hpp"
 #include "support/mixing_frames.hpp"
 
 using namespace bedmix;
@@ -63,6 +66,24 @@ void BM_AddFrame(benchmark::State& state) {
   state.counters["particles"] = static_cast<double>(particles);
 }
 BENCHMARK(BM_AddFrame)->Arg(0)->Arg(1)->ArgName("all_six")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+
+void BM_KNearest(benchmark::State& state) {
+  Rng rng(1);
+  const Snapshot f0 = test::random_frame(particles, bed, rng);
+  PointSet points;
+  points.coordinates.reserve(3 * particles);
+  for (const Vec3& p : f0.positions) points.coordinates.insert(points.coordinates.end(), {p[0], p[1], p[2]});
+  const auto kind = state.range(0) == 0 ? NeighbourSearch::Kind::grid : NeighbourSearch::Kind::kd_tree;
+  std::vector<std::uint32_t> first(particles);
+  const double cpu0 = process_cpu_seconds();
+  for (auto _ : state) {
+    NeighbourSearch search(points, kind);
+    search.for_each_k_nearest(12, [&](std::size_t i, std::span<const std::uint32_t> nb) { first[i] = nb[0]; });
+    benchmark::DoNotOptimize(first.data());
+  }
+  state.counters["process_cpu_s"] = (process_cpu_seconds() - cpu0) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_KNearest)->Arg(0)->Arg(1)->ArgName("kd_tree")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 void BM_Stream100Frames(benchmark::State& state) {
   for (auto _ : state) {

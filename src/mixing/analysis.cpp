@@ -181,7 +181,10 @@ PointSet pack(const std::vector<Vec3>& positions, const std::vector<std::uint32_
   PointSet p;
   p.dimension = static_cast<int>(dims.size());
   p.coordinates.resize(active.size() * dims.size());
-  for (std::size_t i = 0; i < active.size(); ++i) {
+  const auto n = static_cast<std::ptrdiff_t>(active.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     for (std::size_t d = 0; d < dims.size(); ++d) p.coordinates[i * dims.size() + d] = positions[active[i]][dims[d]];
   }
   return p;
@@ -426,10 +429,13 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
   std::vector<std::vector<std::uint8_t>> colour(colourings, std::vector<std::uint8_t>(n));
   std::vector<std::size_t> black_count(colourings, 0);
   for (std::size_t c = 0; c < colourings; ++c) {
-    for (std::size_t i = 0; i < n; ++i) {
-      colour[c][i] = black[c][active[i]];
-      black_count[c] += colour[c][i];
+    std::size_t count = 0;  // an integer sum: the same for any thread count
+#pragma omp parallel for schedule(static) reduction(+ : count)
+    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
+      colour[c][static_cast<std::size_t>(i)] = black[c][active[static_cast<std::size_t>(i)]];
+      count += colour[c][static_cast<std::size_t>(i)];
     }
+    black_count[c] = count;
   }
   const auto colouring_of = [&](Axis a) -> std::size_t {
     if (o.colouring == Colouring::type) return 0;
@@ -465,7 +471,9 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
           std::vector<double> height(n);
           std::vector<std::uint8_t> white(n);
           const std::vector<std::uint8_t>& col = colour[colouring_of(a)];
-          for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static)
+          for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
+            const auto i = static_cast<std::size_t>(ii);
             height[i] = current[active[i]][d] - frame.box.lower[d];
             white[i] = col[i] ? 0 : 1;
           }
@@ -479,7 +487,10 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
       }
       case Method::lacey: {
         std::vector<std::uint64_t> cell(n);
-        for (std::size_t i = 0; i < n; ++i) cell[i] = cell_number(current[active[i]], frame.box, lacey_cells);
+#pragma omp parallel for schedule(static)
+        for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
+          cell[static_cast<std::size_t>(i)] = cell_number(current[active[static_cast<std::size_t>(i)]], frame.box, lacey_cells);
+        }
         std::vector<std::span<const std::uint8_t>> spans(colour.begin(), colour.end());
         const CellOccupancy occ = occupy_cells(cell, spans);
         for (std::size_t c = 0; c < colourings; ++c) {

@@ -76,12 +76,15 @@ class GridSearch final : public Searcher {
   explicit GridSearch(const PointSet& points) : n_(points.size()) {
     const double* c = points.coordinates.data();
     std::array<double, Dim> hi{};
-    for (int d = 0; d < Dim; ++d) lo_[d] = hi[d] = c[d];
-    for (std::size_t i = 0; i < n_; ++i) {
-      for (int d = 0; d < Dim; ++d) {
-        lo_[d] = std::min(lo_[d], c[i * Dim + d]);
-        hi[d] = std::max(hi[d], c[i * Dim + d]);
+    for (int d = 0; d < Dim; ++d) {
+      double l = c[d], u = c[d];  // min and max are exact: the same for any thread count
+#pragma omp parallel for schedule(static) reduction(min : l) reduction(max : u)
+      for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n_); ++i) {
+        l = std::min(l, c[static_cast<std::size_t>(i) * Dim + static_cast<std::size_t>(d)]);
+        u = std::max(u, c[static_cast<std::size_t>(i) * Dim + static_cast<std::size_t>(d)]);
       }
+      lo_[d] = l;
+      hi[d] = u;
     }
     choose_cells(hi);
     std::size_t cells = 1;
@@ -92,12 +95,14 @@ class GridSearch final : public Searcher {
     // Counting sort by cell (stable: within a cell, points keep their index order).
     std::vector<std::uint32_t> cell_of(n_);
     start_.assign(cells + 1, 0);
-    for (std::size_t i = 0; i < n_; ++i) {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n_); ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
       std::size_t id = 0;
       for (int d = 0; d < Dim; ++d) id += static_cast<std::size_t>(coordinate(c[i * Dim + d], d)) * stride_[d];
       cell_of[i] = static_cast<std::uint32_t>(id);
-      ++start_[id + 1];
     }
+    for (std::size_t i = 0; i < n_; ++i) ++start_[cell_of[i] + 1];
     for (std::size_t k = 0; k < cells; ++k) start_[k + 1] += start_[k];
     std::vector<std::uint32_t> next(start_.begin(), start_.end() - 1);
     index_.resize(n_);
