@@ -4,9 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <exception>
 #include <numeric>
-#include <thread>
 #include <utility>
 
 #include "core/error.hpp"
@@ -183,7 +181,10 @@ PointSet pack(const std::vector<Vec3>& positions, const std::vector<std::uint32_
   PointSet p;
   p.dimension = static_cast<int>(dims.size());
   p.coordinates.resize(active.size() * dims.size());
-  for (std::size_t i = 0; i < active.size(); ++i) {
+  const auto n = static_cast<std::ptrdiff_t>(active.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     for (std::size_t d = 0; d < dims.size(); ++d) p.coordinates[i * dims.size() + d] = positions[active[i]][dims[d]];
   }
   return p;
@@ -428,10 +429,13 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
   std::vector<std::vector<std::uint8_t>> colour(colourings, std::vector<std::uint8_t>(n));
   std::vector<std::size_t> black_count(colourings, 0);
   for (std::size_t c = 0; c < colourings; ++c) {
-    for (std::size_t i = 0; i < n; ++i) {
-      colour[c][i] = black[c][active[i]];
-      black_count[c] += colour[c][i];
+    std::size_t count = 0;  // an integer sum: the same for any thread count
+#pragma omp parallel for schedule(static) reduction(+ : count)
+    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
+      colour[c][static_cast<std::size_t>(i)] = black[c][active[static_cast<std::size_t>(i)]];
+      count += colour[c][static_cast<std::size_t>(i)];
     }
+    black_count[c] = count;
   }
   const auto colouring_of = [&](Axis a) -> std::size_t {
     if (o.colouring == Colouring::type) return 0;
@@ -441,27 +445,18 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
     return Error(method + ": " + e.problem(), where, e.hint());
   };
 
-  // The k-d tree of the current frame is built on its own thread while the other methods run;
-  // the nearest-neighbour queries come last. (jthread joins on every exit path.)
   const bool nn = std::find(o.methods.begin(), o.methods.end(), Method::nearest_neighbours) != o.methods.end();
   if (nn && n <= static_cast<std::size_t>(o.neighbours)) {
     throw Error("nearest_neighbours: " + std::to_string(n) + " particles, fewer than neighbours + 1 = " +
                     std::to_string(o.neighbours + 1), where, "use fewer neighbours");
   }
-  PointSet nn_points;
-  std::unique_ptr<NeighbourTree> nn_tree;
-  std::exception_ptr nn_failure;
-  std::jthread nn_builder;
-  if (nn) {
-    nn_points = pack(current, active, data_dims);
-    nn_builder = std::jthread([&] {
-      try {
-        nn_tree = std::make_unique<NeighbourTree>(nn_points);
-      } catch (...) {
-        nn_failure = std::current_exception();
-      }
-    });
-  }
+
+  // The current frame's coordinates packed once for the methods that need them (k-NN, random pairs, Doucet).
+  std::optional<PointSet> packed;
+  const auto points_now = [&]() -> const PointSet& {
+    if (!packed) packed = pack(current, active, data_dims);
+    return *packed;
+  };
 
   std::vector<Method> order;
   for (Method m : o.methods) {
@@ -476,7 +471,9 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
           std::vector<double> height(n);
           std::vector<std::uint8_t> white(n);
           const std::vector<std::uint8_t>& col = colour[colouring_of(a)];
-          for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static)
+          for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
+            const auto i = static_cast<std::size_t>(ii);
             height[i] = current[active[i]][d] - frame.box.lower[d];
             white[i] = col[i] ? 0 : 1;
           }
@@ -490,7 +487,10 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
       }
       case Method::lacey: {
         std::vector<std::uint64_t> cell(n);
-        for (std::size_t i = 0; i < n; ++i) cell[i] = cell_number(current[active[i]], frame.box, lacey_cells);
+#pragma omp parallel for schedule(static)
+        for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
+          cell[static_cast<std::size_t>(i)] = cell_number(current[active[static_cast<std::size_t>(i)]], frame.box, lacey_cells);
+        }
         std::vector<std::span<const std::uint8_t>> spans(colour.begin(), colour.end());
         const CellOccupancy occ = occupy_cells(cell, spans);
         for (std::size_t c = 0; c < colourings; ++c) {
@@ -504,18 +504,23 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
       }
       case Method::nearest_neighbours: {
         const auto k = static_cast<std::size_t>(o.neighbours);
-        nn_builder.join();
-        if (nn_failure) std::rethrow_exception(nn_failure);
         // Unlike neighbours per particle and colouring, from one search for all colourings.
+        // All colourings of a particle as the bits of one byte: one random access per neighbour.
+        BEDMIX_ASSERT(colourings <= 8);
+        std::vector<std::uint8_t> bits(n, 0);
+        for (std::size_t c = 0; c < colourings; ++c) {
+          for (std::size_t i = 0; i < n; ++i) bits[i] = static_cast<std::uint8_t>(bits[i] | (colour[c][i] << c));
+        }
         std::vector<std::uint8_t> unlike(n * colourings);
-        nn_tree->for_each_k_nearest(o.neighbours, [&](std::size_t i, std::span<const std::uint32_t> nb) {
-                             for (std::size_t c = 0; c < colourings; ++c) {
-                               const std::uint8_t mine = colour[c][i];
-                               unsigned count = 0;
-                               for (std::uint32_t j : nb) count += colour[c][j] != mine;
-                               unlike[i * colourings + c] = static_cast<std::uint8_t>(count);
-                             }
-                           });
+        NeighbourSearch(points_now()).for_each_k_nearest(o.neighbours, [&](std::size_t i, std::span<const std::uint32_t> nb) {
+          std::array<unsigned, 8> count{};
+          const unsigned mine = bits[i];
+          for (std::uint32_t j : nb) {
+            const unsigned differ = bits[j] ^ mine;
+            for (std::size_t c = 0; c < colourings; ++c) count[c] += (differ >> c) & 1u;
+          }
+          for (std::size_t c = 0; c < colourings; ++c) unlike[i * colourings + c] = static_cast<std::uint8_t>(count[c]);
+        });
         for (std::size_t c = 0; c < colourings; ++c) {
           std::uint64_t total = 0;  // an integer sum: the same for any thread count
           for (std::size_t i = 0; i < n; ++i) total += unlike[i * colourings + c];
@@ -564,7 +569,7 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
           for (std::size_t i = 0; i < n; ++i) x[i] = current[active[i]][d];
           random_axis[static_cast<std::size_t>(ai)] = mean_abs_difference_all_pairs(x);
         }
-        const PointSet points = pack(current, active, data_dims);
+        const PointSet& points = points_now();
         const double random_full = n < o.exact_random_pairs_below
                                        ? mean_distance_all_pairs(points.coordinates, points.dimension)
                                        : mean_distance_sampled_pairs(points.coordinates, points.dimension,
@@ -587,7 +592,7 @@ void Analysis::State::compute(const Snapshot& frame, const std::vector<Vec3>& cu
       }
       case Method::doucet: {
         try {
-          const PointSet now = pack(current, active, data_dims);
+          const PointSet& now = points_now();
           const PointSet then = pack(reference_positions, active, data_dims);
           const double lambda = doucet_largest_eigenvalue(now.coordinates, then.coordinates, now.dimension);
           if (is_reference) doucet_reference = lambda;
@@ -646,14 +651,15 @@ void Analysis::add(const Snapshot& frame) {
     s = std::move(fresh);
   } else {
     const std::size_t nref = s.ids.size();
-    std::vector<Vec3> current;
+    // Same particles in the same order (the common case): the frame's positions as they are.
+    const std::vector<Vec3>* current = &frame.positions;
+    std::vector<Vec3> matched;
     std::vector<std::uint8_t> alive = s.alive;
     std::size_t dropped = 0, ignored = 0;
-    if (frame.ids == s.ids) {
-      current = frame.positions;  // same particles in the same order: the common case
-    } else {
+    if (frame.ids != s.ids) {
+      current = &matched;
       auto [sorted, order] = sort_ids(frame.ids, where);
-      current.assign(nref, Vec3{});
+      matched.assign(nref, Vec3{});
       std::vector<std::uint8_t> present(nref, 0);
       std::size_t i = 0, j = 0;
       std::int64_t example_missing = 0, example_extra = 0;
@@ -667,7 +673,7 @@ void Analysis::add(const Snapshot& frame) {
           ++j;
         } else {
           const std::uint32_t r = s.sorted_to_reference[i];
-          current[r] = frame.positions[order[j]];
+          matched[r] = frame.positions[order[j]];
           present[r] = 1;
           ++i;
           ++j;
@@ -705,7 +711,7 @@ void Analysis::add(const Snapshot& frame) {
                     "the analysis by type needs both types; check the ids");
       }
     }
-    s.compute(frame, current, active, alive, false, where, pending);
+    s.compute(frame, *current, active, alive, false, where, pending);
     if (dropped || ignored != s.last_ignored) {
       std::string text = where + ": ";
       if (dropped) {
