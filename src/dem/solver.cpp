@@ -12,6 +12,7 @@
 #include <numeric>
 #include <ostream>
 
+#include "core/binary_io.hpp"
 #include "core/error.hpp"
 
 namespace bedmix::dem {
@@ -689,58 +690,42 @@ std::size_t Solver::bytes() const {
 namespace {
 constexpr char checkpoint_magic[8] = {'B', 'M', 'X', 'D', 'E', 'M', '0', '1'};
 
+const std::string checkpoint_where = "checkpoint (DEM)";
+using binary::put;
+using binary::put_vector;
 template <class T>
-void write_pod(std::ostream& out, const T& value) {
-  out.write(reinterpret_cast<const char*>(&value), sizeof(T));
+void get(std::istream& in, T& value, std::string_view what) {
+  binary::get(in, value, checkpoint_where, what);
 }
 template <class T>
-void write_vector(std::ostream& out, const std::vector<T>& values) {
-  const std::uint64_t size = values.size();
-  write_pod(out, size);
-  out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(size * sizeof(T)));
-}
-template <class T>
-void read_pod(std::istream& in, T& value) {
-  in.read(reinterpret_cast<char*>(&value), sizeof(T));
-  if (!in) throw Error("the checkpoint ends early", "checkpoint", "the file is truncated; resume from an older one", ErrorKind::input);
-}
-template <class T>
-void read_vector(std::istream& in, std::vector<T>& values, std::uint64_t expected) {
-  std::uint64_t size = 0;
-  read_pod(in, size);
-  if (expected != std::numeric_limits<std::uint64_t>::max() && size != expected)
-    throw Error(fmt::format("the checkpoint holds {} values where {} were expected", size, expected), "checkpoint",
-                "resume with the case the checkpoint was written by");
-  if (size > (1ull << 36)) throw Error("the checkpoint is corrupt (absurd array length)", "checkpoint", "use another checkpoint");
-  values.resize(size);
-  in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(size * sizeof(T)));
-  if (!in) throw Error("the checkpoint ends early", "checkpoint", "the file is truncated; resume from an older one");
+void get_vector(std::istream& in, std::vector<T>& values, std::uint64_t expected, std::string_view what) {
+  binary::get_vector(in, values, expected, checkpoint_where, false, what);
 }
 }  // namespace
 
 void Solver::save_state(std::ostream& out) const {
   out.write(checkpoint_magic, sizeof checkpoint_magic);
-  write_pod(out, static_cast<std::uint64_t>(particles_.size()));
-  write_pod(out, time_);
-  write_pod(out, steps_);
-  write_pod(out, rebuilds_);
-  write_pod(out, builds_since_sort_);
-  write_pod(out, dt_last_);
-  write_pod(out, static_cast<std::uint8_t>(forces_valid_));
+  put(out, static_cast<std::uint64_t>(particles_.size()));
+  put(out, time_);
+  put(out, steps_);
+  put(out, rebuilds_);
+  put(out, builds_since_sort_);
+  put(out, dt_last_);
+  put(out, static_cast<std::uint8_t>(forces_valid_));
   const auto& p = particles_;
-  for (const auto* a : {&p.x, &p.v, &p.omega, &p.force, &p.torque, &p.external_force, &p.external_torque}) write_vector(out, *a);
-  write_vector(out, p.radius);
-  write_vector(out, p.mass);
-  write_vector(out, p.inertia);
-  write_vector(out, p.type);
-  write_vector(out, p.id);
-  write_vector(out, x_at_build_);
-  write_vector(out, wall_slot_wall_);
-  write_vector(out, wall_slot_spring_);
+  for (const auto* a : {&p.x, &p.v, &p.omega, &p.force, &p.torque, &p.external_force, &p.external_torque}) put_vector(out, *a);
+  put_vector(out, p.radius);
+  put_vector(out, p.mass);
+  put_vector(out, p.inertia);
+  put_vector(out, p.type);
+  put_vector(out, p.id);
+  put_vector(out, x_at_build_);
+  put_vector(out, wall_slot_wall_);
+  put_vector(out, wall_slot_spring_);
   auto& list = const_cast<NeighbourList&>(list_);
-  write_vector(out, list.raw_offsets());
-  write_vector(out, list.raw_neighbours());
-  write_vector(out, list.raw_springs());
+  put_vector(out, list.raw_offsets());
+  put_vector(out, list.raw_neighbours());
+  put_vector(out, list.raw_springs());
   if (!out) throw Error("could not write the checkpoint", "checkpoint", "check the disk space", ErrorKind::runtime);
 }
 
@@ -748,30 +733,30 @@ void Solver::load_state(std::istream& in) {
   char magic[8] = {};
   in.read(magic, sizeof magic);
   if (!in || std::memcmp(magic, checkpoint_magic, sizeof magic) != 0)
-    throw Error("not a bedmix DEM checkpoint", "checkpoint", "give the folder of a run that wrote checkpoints");
+    throw Error("not a bedmix DEM checkpoint", checkpoint_where, "give the folder of a run that wrote checkpoints");
   std::uint64_t n = 0;
-  read_pod(in, n);
-  read_pod(in, time_);
-  read_pod(in, steps_);
-  read_pod(in, rebuilds_);
-  read_pod(in, builds_since_sort_);
-  read_pod(in, dt_last_);
+  get(in, n, "the header");
+  get(in, time_, "the header");
+  get(in, steps_, "the header");
+  get(in, rebuilds_, "the header");
+  get(in, builds_since_sort_, "the header");
+  get(in, dt_last_, "the header");
   std::uint8_t valid = 0;
-  read_pod(in, valid);
+  get(in, valid, "the header");
   forces_valid_ = valid != 0;
   auto& p = particles_;
-  for (auto* a : {&p.x, &p.v, &p.omega, &p.force, &p.torque, &p.external_force, &p.external_torque}) read_vector(in, *a, n);
-  read_vector(in, p.radius, n);
-  read_vector(in, p.mass, n);
-  read_vector(in, p.inertia, n);
-  read_vector(in, p.type, n);
-  read_vector(in, p.id, n);
-  read_vector(in, x_at_build_, n);
-  read_vector(in, wall_slot_wall_, n * max_wall_contacts);
-  read_vector(in, wall_slot_spring_, n * max_wall_contacts);
-  read_vector(in, list_.raw_offsets(), n + 1);
-  read_vector(in, list_.raw_neighbours(), std::numeric_limits<std::uint64_t>::max());
-  read_vector(in, list_.raw_springs(), list_.raw_neighbours().size());
+  for (auto* a : {&p.x, &p.v, &p.omega, &p.force, &p.torque, &p.external_force, &p.external_torque}) get_vector(in, *a, n, "the particle vectors");
+  get_vector(in, p.radius, n, "the radii");
+  get_vector(in, p.mass, n, "the masses");
+  get_vector(in, p.inertia, n, "the moments of inertia");
+  get_vector(in, p.type, n, "the particle types");
+  get_vector(in, p.id, n, "the particle ids");
+  get_vector(in, x_at_build_, n, "the positions at the last list build");
+  get_vector(in, wall_slot_wall_, n * max_wall_contacts, "the wall contacts");
+  get_vector(in, wall_slot_spring_, n * max_wall_contacts, "the wall contact springs");
+  get_vector(in, list_.raw_offsets(), n + 1, "the neighbour list");
+  get_vector(in, list_.raw_neighbours(), binary::any_length, "the neighbour list");
+  get_vector(in, list_.raw_springs(), list_.raw_neighbours().size(), "the contact springs");
   if (settings_.integrator == Integrator::velocity_verlet) {
     v_half_ = p.v;
     omega_half_ = p.omega;

@@ -309,7 +309,7 @@ void GasSolver::load_state(std::istream& in) {
   in.read(reinterpret_cast<char*>(rows.data()), static_cast<std::streamsize>(size * sizeof(Eigen::Index)));
   in.read(reinterpret_cast<char*>(cols.data()), static_cast<std::streamsize>(size * sizeof(Eigen::Index)));
   in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(size * sizeof(double)));
-  if (!in) throw Error("the checkpoint ends early", "checkpoint (gas solver)", "the file is truncated; resume from an older one");
+  if (!in) binary::damaged(checkpoint_where, "it ends inside the pressure factor");
   // A factor of another solver (e.g. a checkpoint of lagged_ldlt, the 3D default before banded):
   // this solver factorises afresh; the run continues within the solver tolerance, not bit for bit.
   if (lagged != own_kind) return;

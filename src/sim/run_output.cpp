@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "core/binary_io.hpp"
 #include "core/error.hpp"
 #include "io/lammps_dump.hpp"
 #include "io/vtk.hpp"
@@ -73,7 +74,7 @@ std::uint64_t read_checkpoint(const fs::path& out_dir, const std::function<void(
   std::uint64_t frames = 0;
   in.read(reinterpret_cast<char*>(&frames), sizeof frames);
   try {
-    if (!in) throw Error("the checkpoint ends early", "checkpoint", "the file is truncated; resume from an older one");
+    if (!in) binary::damaged("checkpoint", "it ends inside the frame count");
     load(in);
   } catch (const Error& e) {
     throw e.with_context(state.string());

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstring>
 
+#include "core/binary_io.hpp"
 #include "core/error.hpp"
 
 namespace bedmix::tfm {
@@ -13,42 +14,11 @@ namespace {
 constexpr std::array<char, 16> magic{'B', 'E', 'D', 'M', 'I', 'X', '-', 'T', 'F', 'M', '-', 'C', 'K', 'P', 'T', '\n'};
 constexpr std::array<char, 8> end_mark{'E', 'N', 'D', '-', 'C', 'K', 'P', 'T'};
 
-[[noreturn]] void damaged(const std::string& where, const std::string& what) {
-  throw Error("the checkpoint is truncated or damaged: " + what, where,
-              "delete the folder's checkpoint/ and run the case again from the start");
-}
-
-template <class T>
-void put(std::ostream& out, const T& v) {
-  out.write(reinterpret_cast<const char*>(&v), sizeof v);
-}
-template <class T>
-T get(std::istream& in, const std::string& where, const char* what) {
-  T v{};
-  in.read(reinterpret_cast<char*>(&v), sizeof v);
-  if (!in) damaged(where, fmt::format("it ends inside {}", what));
-  return v;
-}
-
-template <class T>
-void put_array(std::ostream& out, const std::vector<T>& v) {
-  put<std::uint64_t>(out, v.size());
-  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
-}
-/// A counted array; `expected` (if not SIZE_MAX) is the count it must have.
-template <class T>
-std::vector<T> get_array(std::istream& in, const std::string& where, const char* what,
-                         std::size_t expected = static_cast<std::size_t>(-1)) {
-  const auto n = get<std::uint64_t>(in, where, what);
-  if (expected != static_cast<std::size_t>(-1) && n != expected)
-    throw Error(fmt::format("the checkpoint's {} has {} values, the case's grid {}", what, n, expected), where,
-                "resume with the case the run was started with (the folder's case.toml)");
-  if (n > (std::uint64_t{1} << 36)) damaged(where, fmt::format("{} claims {} values", what, n));
-  std::vector<T> v(static_cast<std::size_t>(n));
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
-  if (!in) damaged(where, fmt::format("it ends inside {}", what));
-  return v;
-}
+using binary::damaged;
+using binary::get;
+using binary::get_vector;
+using binary::put;
+using binary::put_vector;
 
 std::array<std::size_t, 3> face_counts(const fluid::Grid& grid) {
   std::array<std::size_t, 3> f{};
@@ -64,22 +34,22 @@ std::array<std::size_t, 3> face_counts(const fluid::Grid& grid) {
 // The arrays of a TwoFluidState, in the order they are stored.
 void put_state(std::ostream& out, const TwoFluidState& s) {
   put(out, s.time);
-  put_array(out, s.solids_fraction);
-  put_array(out, s.pressure);
-  put_array(out, s.granular_temperature);
-  for (std::size_t a = 0; a < 3; ++a) put_array(out, s.gas_velocity[a]);
-  for (std::size_t a = 0; a < 3; ++a) put_array(out, s.solids_velocity[a]);
+  put_vector(out, s.solids_fraction);
+  put_vector(out, s.pressure);
+  put_vector(out, s.granular_temperature);
+  for (std::size_t a = 0; a < 3; ++a) put_vector(out, s.gas_velocity[a]);
+  for (std::size_t a = 0; a < 3; ++a) put_vector(out, s.solids_velocity[a]);
 }
 TwoFluidState get_state(std::istream& in, const fluid::Grid& grid, const std::string& where) {
   const std::size_t cells = grid.cell_count();
   const auto faces = face_counts(grid);
   TwoFluidState s;
   s.time = get<double>(in, where, "the time");
-  s.solids_fraction = get_array<double>(in, where, "solids fraction", cells);
-  s.pressure = get_array<double>(in, where, "gas pressure", cells);
-  s.granular_temperature = get_array<double>(in, where, "granular temperature", cells);
-  for (std::size_t a = 0; a < 3; ++a) s.gas_velocity[a] = get_array<double>(in, where, "gas velocity", faces[a]);
-  for (std::size_t a = 0; a < 3; ++a) s.solids_velocity[a] = get_array<double>(in, where, "solids velocity", faces[a]);
+  s.solids_fraction = get_vector<double>(in, where, "solids fraction", cells);
+  s.pressure = get_vector<double>(in, where, "gas pressure", cells);
+  s.granular_temperature = get_vector<double>(in, where, "granular temperature", cells);
+  for (std::size_t a = 0; a < 3; ++a) s.gas_velocity[a] = get_vector<double>(in, where, "gas velocity", faces[a]);
+  for (std::size_t a = 0; a < 3; ++a) s.solids_velocity[a] = get_vector<double>(in, where, "solids velocity", faces[a]);
   return s;
 }
 
@@ -93,8 +63,8 @@ void write_checkpoint_header_and_state(std::ostream& out, const fluid::Grid& gri
   for (std::size_t f : face_counts(grid)) put<std::uint64_t>(out, f);
   put_state(out, loop.state);
   put_state(out, loop.at_tracer_start);
-  put_array(out, loop.tracers.ids);
-  put_array(out, loop.tracers.positions);
+  put_vector(out, loop.tracers.ids);
+  put_vector(out, loop.tracers.positions);
   put(out, loop.tracer_time);
   put<std::int64_t>(out, loop.since_tracers);
   put(out, loop.next_sample);
@@ -137,8 +107,8 @@ TfmLoopState read_checkpoint_header_and_state(std::istream& in, const fluid::Gri
   TfmLoopState loop;
   loop.state = get_state(in, grid, where);
   loop.at_tracer_start = get_state(in, grid, where);
-  loop.tracers.ids = get_array<std::int64_t>(in, where, "tracer ids");
-  loop.tracers.positions = get_array<Vec3>(in, where, "tracer positions", loop.tracers.ids.size());
+  loop.tracers.ids = get_vector<std::int64_t>(in, where, "tracer ids");
+  loop.tracers.positions = get_vector<Vec3>(in, where, "tracer positions", loop.tracers.ids.size());
   loop.tracer_time = get<double>(in, where, "the loop counters");
   loop.since_tracers = static_cast<int>(get<std::int64_t>(in, where, "the loop counters"));
   loop.next_sample = get<double>(in, where, "the loop counters");
@@ -165,9 +135,9 @@ TfmLoopState read_checkpoint_header_and_state(std::istream& in, const fluid::Gri
   return loop;
 }
 
-void write_numbers(std::ostream& out, const std::vector<double>& values) { put_array(out, values); }
+void write_numbers(std::ostream& out, const std::vector<double>& values) { put_vector(out, values); }
 std::vector<double> read_numbers(std::istream& in, const std::string& where) {
-  return get_array<double>(in, where, "the run's counters");
+  return get_vector<double>(in, where, "the run's counters");
 }
 void write_end_mark(std::ostream& out) { out.write(end_mark.data(), end_mark.size()); }
 void read_end_mark(std::istream& in, const std::string& where) {

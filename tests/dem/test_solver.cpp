@@ -213,6 +213,19 @@ TEST(Solver, CheckpointResumesBitForBit) {
   EXPECT_EQ(resumed.time(), straight.time());
   std::stringstream garbage("not a checkpoint at all");
   EXPECT_THROW(resumed.load_state(garbage), Error);
+  // A checkpoint cut anywhere is an input error saying so, never a crash or a partial load.
+  const std::string bytes = state.str();
+  for (const std::size_t cut : {std::size_t{8}, std::size_t{20}, bytes.size() / 3, bytes.size() - 1}) {
+    std::stringstream truncated(bytes.substr(0, cut));
+    Solver victim(bed_settings(), initial);
+    try {
+      victim.load_state(truncated);
+      ADD_FAILURE() << "a checkpoint cut at byte " << cut << " of " << bytes.size() << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::input);
+      EXPECT_NE(std::string(e.what()).find("truncated or damaged"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Solver, TimeStepCheckedAgainstContactTime) {
