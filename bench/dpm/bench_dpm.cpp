@@ -1,9 +1,11 @@
 // Wall time per simulated second of the CFD-DEM paper bed, split between the DEM sub-steps, the
 // particle-grid mapping (porosity, drag, forces) and the gas solver (bench/results/dpm.md).
 //
-//   bench_dpm paper [PRESSURE_PA] [SETTLE_S] [WARM_S] [MEASURE_S] [GAS_OUTER_ITERATIONS]
+//   bench_dpm paper [PRESSURE_PA] [SETTLE_S] [WARM_S] [MEASURE_S] [GAS_OUTER_ITERATIONS] [PRESSURE_SOLVER]
 //       cases/paper/dpm.toml (18,000 particles, 10 x 10 x 60 cells) at PRESSURE (2e5): settle (DEM
-//       alone), run WARM_S with the gas on, then time MEASURE_S.
+//       alone), run WARM_S with the gas on, then time MEASURE_S. GAS_OUTER_ITERATIONS > 0: at most
+//       that many outer iterations per gas step, the last accepted (dpm.gas_require_convergence =
+//       false); 0: the case's. PRESSURE_SOLVER: dpm.gas_pressure_solver (default: the case's).
 //   bench_dpm scale [PARTICLES] [GAS_STEPS]
 //       a lattice bed of PARTICLES 1 mm spheres (1,000,000: 100^3 in 0.1 x 0.1 x 0.1 m of a 0.1 x 0.1 x
 //       0.3 m box, 40 x 40 x 120 cells), u_mf + 0.177 m/s at 2 bar, GAS_STEPS (4) steps of the paper's
@@ -70,10 +72,14 @@ dpm::CoupledSolver make_solver(sim::DpmCase& d) {
                             dem::Solver(d.dem.solver, std::move(d.dem.particles)), d.substeps);
 }
 
-int paper(double pressure, double settle, double warm, double measure, int outer) {
+int paper(double pressure, double settle, double warm, double measure, int outer, const std::string& pressure_solver) {
   auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/dpm.toml");
   file.set(fmt::format("gas.pressure={}", pressure));
-  if (outer > 0) file.set(fmt::format("dpm.gas_outer_iterations={}", outer));
+  if (outer > 0) {
+    file.set(fmt::format("dpm.gas_outer_iterations={}", outer));
+    file.set("dpm.gas_require_convergence=false");
+  }
+  if (!pressure_solver.empty()) file.set(fmt::format("dpm.gas_pressure_solver=\"{}\"", pressure_solver));
   sim::DpmCase d = sim::read_dpm_case(file);
   dem::Solver dem_solver(d.dem.solver, std::move(d.dem.particles));
   const auto t0 = Clock::now();
@@ -140,7 +146,8 @@ int main(int argc, char** argv) {
   const auto arg = [&](int k, double fallback) { return argc > k ? std::stod(argv[k]) : fallback; };
   try {
     if (mode == "scale") return scale(std::lround(arg(2, 1e6)), std::lround(arg(3, 4)));
-    return paper(arg(2, 2e5), arg(3, 0.3), arg(4, 0.02), arg(5, 0.05), static_cast<int>(arg(6, 0)));
+    return paper(arg(2, 2e5), arg(3, 0.3), arg(4, 0.02), arg(5, 0.05), static_cast<int>(arg(6, 0)),
+                 argc > 7 ? std::string(argv[7]) : std::string());
   } catch (const std::exception& e) {
     fmt::print(stderr, "bench_dpm: {}\n", e.what());
     return 1;

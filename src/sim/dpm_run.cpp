@@ -149,6 +149,10 @@ DpmCase read_dpm_case(config::CaseFile& file) {
   gs.max_outer_iterations =
       static_cast<int>(dpm_table.integer("gas_outer_iterations", gs.max_outer_iterations, config::Range::closed(1, 1000)));
   gs.outer_tolerance = dpm_table.number("gas_outer_tolerance", gs.outer_tolerance, config::Range::open(0.0, 1.0));
+  // false: a fixed number of outer iterations, the last iterate accepted (bench/results/dpm.md).
+  gs.fail_if_not_converged = dpm_table.boolean("gas_require_convergence", gs.fail_if_not_converged);
+  gs.pressure_solver = lookup(fluid::pressure_solvers, dpm_table.string("gas_pressure_solver", "auto"),
+                              "pressure solver", dpm_table.where("gas_pressure_solver"));
   d.settle_time = root.table("settle").number("time", 0.0, config::Range::non_negative());
   file.check_unused();
 

@@ -14,14 +14,15 @@
 namespace bedmix::dpm {
 namespace {
 
-TEST(FluidizedBed, MeanPressureDropEqualsBedWeightPerArea) {
+// max_outer: the gas solver's outer iterations per step (1: the non-iterative projection step).
+void check_fluidized_bed(int max_outer) {
   const double d = 1e-3, rho_p = 2500.0;
   const fluid::GasProperties gas{fluid::ideal_gas_density(1e5, 293.15), 1.8e-5};
   const Box box{{0, 0, 0}, {0.01, 0.01, 0.05}};
   const fluid::Grid grid = fluid::Grid::box(box, 4, 4, 20);
   const double u_mf = fluid::ergun_minimum_fluidization_velocity(gas, {d, rho_p, 0.4});
   const double superficial = 2.0 * u_mf;
-  fluid::GasSolverSettings gs = test::gas_solver_settings(gas, 10);
+  fluid::GasSolverSettings gs = test::gas_solver_settings(gas, max_outer);
   CouplingSettings cs = test::coupling_settings(gas);
   dem::SolverSettings ds;
   ds.domain.box = box;
@@ -74,11 +75,16 @@ TEST(FluidizedBed, MeanPressureDropEqualsBedWeightPerArea) {
   mean_height /= static_cast<double>(solver.dem().particles().size());
   std::printf("fluidized bed: mean particle height %.4f m (lattice start 0.0079 m), highest %.4f m\n", mean_height,
               max_height);
-  std::printf("fluidized bed: U = %.3f m/s (2 u_mf Ergun), mean pressure drop %.2f Pa, bed weight per area %.2f Pa, "
+  std::printf("fluidized bed, %d outer iterations: U = %.3f m/s (2 u_mf Ergun), mean pressure drop %.2f Pa, bed weight per area %.2f Pa, "
               "deviation %.2f%%\n",
-              superficial, mean, weight_per_area, 100.0 * (mean / weight_per_area - 1.0));
+              max_outer, superficial, mean, weight_per_area, 100.0 * (mean / weight_per_area - 1.0));
   EXPECT_NEAR(mean / weight_per_area, 1.0, 0.03);
 }
+
+TEST(FluidizedBed, MeanPressureDropEqualsBedWeightPerArea) { check_fluidized_bed(10); }
+
+// The cheap gas step of cases/paper/dpm.toml (dpm.gas_outer_iterations = 1), same tolerance.
+TEST(FluidizedBed, MeanPressureDropEqualsBedWeightPerAreaWithOneOuterIteration) { check_fluidized_bed(1); }
 
 }  // namespace
 }  // namespace bedmix::dpm

@@ -41,12 +41,13 @@ struct FallResult {
 
 // A 60 um glass sphere (2500 kg/m3) dropped from rest near the top of a closed 2 cm x 10 cm air
 // column (2 mm cells), gas and particle two-way coupled.
-FallResult single_particle_fall(int dimension) {
+// max_outer: the gas solver's outer iterations per step (1: the non-iterative projection step).
+FallResult single_particle_fall(int dimension, int max_outer) {
   const double d = 60e-6, rho_p = 2500.0;
   const fluid::GasProperties gas{fluid::ideal_gas_density(1e5, 293.15), 1.8e-5};
   const Box box{{0, 0, 0}, {0.02, dimension == 2 ? 0.002 : 0.02, 0.1}};
   const fluid::Grid grid = dimension == 2 ? fluid::Grid::planar(box, 10, 50) : fluid::Grid::box(box, 10, 10, 50);
-  fluid::GasSolverSettings gs = test::gas_solver_settings(gas, 10);
+  fluid::GasSolverSettings gs = test::gas_solver_settings(gas, max_outer);
   CouplingSettings cs = test::coupling_settings(gas);
   dem::SolverSettings ds;
   ds.domain.box = box;
@@ -75,17 +76,22 @@ FallResult single_particle_fall(int dimension) {
   return r;
 }
 
-TEST(SingleParticle, ReachesTheTerminalVelocityOfItsDragLaw) {
+void check_fall(int max_outer) {
   for (int dim : {2, 3}) {
-    const FallResult r = single_particle_fall(dim);
-    std::printf("single particle %dD: slip %.6f m/s, terminal slip of beetstra_2007 %.6f m/s, deviation %.4f%%, "
+    const FallResult r = single_particle_fall(dim, max_outer);
+    std::printf("single particle %dD, %d outer iterations: slip %.6f m/s, terminal slip of beetstra_2007 %.6f m/s, deviation %.4f%%, "
                 "last-10%% change %.2e, max exchange mismatch (%.2e, %.2e, %.2e) N\n",
-                dim, r.slip, r.expected, 100.0 * (r.slip / r.expected - 1.0), r.change, r.exchange_error.x,
+                dim, max_outer, r.slip, r.expected, 100.0 * (r.slip / r.expected - 1.0), r.change, r.exchange_error.x,
                 r.exchange_error.y, r.exchange_error.z);
     EXPECT_NEAR(r.slip / r.expected, 1.0, 0.01) << dim;
     EXPECT_LT(r.change, 1e-3) << dim;
   }
 }
+
+TEST(SingleParticle, ReachesTheTerminalVelocityOfItsDragLaw) { check_fall(10); }
+
+// The cheap gas step of cases/paper/dpm.toml (dpm.gas_outer_iterations = 1) under the same tolerances.
+TEST(SingleParticle, ReachesTheTerminalVelocityWithOneOuterIteration) { check_fall(1); }
 
 // A fixed bed of 1 mm spheres on a simple cubic lattice (eps = 1 - pi/6) filling the lower half
 // of a 1 cm x 1 cm x 4 cm column, air at 1 bar through the distributor at half of u_mf. The
@@ -95,7 +101,7 @@ struct BedDrop {
   double ergun = 0.0;
 };
 
-BedDrop fixed_bed(closures::DragModel model) {
+BedDrop fixed_bed(closures::DragModel model, int max_outer) {
   const double d = 1e-3, spacing = 1e-3, rho_p = 2500.0, bed_top = 0.02;
   const fluid::GasProperties gas{fluid::ideal_gas_density(1e5, 293.15), 1.8e-5};
   const Box box{{0, 0, 0}, {0.01, 0.01, 0.04}};
@@ -114,7 +120,7 @@ BedDrop fixed_bed(closures::DragModel model) {
   gs.density = gas.density;
   gs.viscosity = gas.viscosity;
   gs.gravity = {0, 0, 0};  // Ergun's pressure drop is the frictional part
-  gs.max_outer_iterations = 10;
+  gs.max_outer_iterations = max_outer;
   gs.outer_tolerance = 1e-10;
   fluid::GasSolver solver(grid, bc, gs);
   CouplingSettings cs = test::coupling_settings(gas);
@@ -136,15 +142,19 @@ BedDrop fixed_bed(closures::DragModel model) {
   return r;
 }
 
-TEST(FixedBed, PressureDropFromMappedParticlesMatchesErgun) {
+void check_fixed_bed(int max_outer) {
   for (const auto model : {closures::DragModel::ergun, closures::DragModel::beetstra_2007}) {
-    const BedDrop r = fixed_bed(model);
-    std::printf("fixed bed (%s): -dp/dz = %.1f Pa/m, Ergun %.1f Pa/m, deviation %.2f%%\n",
-                model == closures::DragModel::ergun ? "ergun" : "beetstra_2007", r.gradient, r.ergun,
+    const BedDrop r = fixed_bed(model, max_outer);
+    std::printf("fixed bed (%s), %d outer iterations: -dp/dz = %.1f Pa/m, Ergun %.1f Pa/m, deviation %.2f%%\n",
+                model == closures::DragModel::ergun ? "ergun" : "beetstra_2007", max_outer, r.gradient, r.ergun,
                 100.0 * (r.gradient / r.ergun - 1.0));
     EXPECT_NEAR(r.gradient / r.ergun, 1.0, 0.10);
   }
 }
+
+TEST(FixedBed, PressureDropFromMappedParticlesMatchesErgun) { check_fixed_bed(10); }
+
+TEST(FixedBed, PressureDropMatchesErgunWithOneOuterIteration) { check_fixed_bed(1); }
 
 // 392 particles falling onto the distributor through an upward gas flow, two-way coupled: every
 // step the drag the particles receive equals minus the gas sink to round-off.
