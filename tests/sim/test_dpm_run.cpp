@@ -186,6 +186,23 @@ TEST(DpmRun, RunsTheTwoGridMappingAndChecksItsGrid) {
   while (std::getline(series, line)) EXPECT_LT(std::stod(line.substr(line.rfind(',') + 1)), 1e-12) << line;
 }
 
+TEST(DpmRun, ReadsTheGasIterationAndPressureSolverKeys) {
+  test::TempDir dir("dpm-gas-keys");
+  auto defaults = config::CaseFile::from_string(dpm_case, "dpm.toml", dir.path());
+  const DpmCase d = read_dpm_case(defaults);
+  EXPECT_TRUE(d.gas_solver.fail_if_not_converged);
+  EXPECT_EQ(d.gas_solver.pressure_solver, fluid::PressureSolver::automatic);
+  auto fixed = config::CaseFile::from_string(
+      with_dpm_keys("gas_outer_iterations = 2\ngas_require_convergence = false\ngas_pressure_solver = \"lagged_banded\"\n"),
+      "dpm.toml", dir.path());
+  const DpmCase f = read_dpm_case(fixed);
+  EXPECT_EQ(f.gas_solver.max_outer_iterations, 2);
+  EXPECT_FALSE(f.gas_solver.fail_if_not_converged);
+  EXPECT_EQ(f.gas_solver.pressure_solver, fluid::PressureSolver::lagged_banded);
+  auto bad = config::CaseFile::from_string(with_dpm_keys("gas_pressure_solver = \"lu\"\n"), "dpm.toml", dir.path());
+  EXPECT_THROW(read_dpm_case(bad), Error);
+}
+
 TEST(DpmRun, RefusesAMisspeltKey) {
   test::TempDir dir("dpm-run-bad");
   const std::string text = std::string(dpm_case) + "substep = 3\n";
