@@ -201,8 +201,15 @@ TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options)
     io::write_pvd(out, pvd);
     ++field_frames;
   };
+  // Steps that needed a smaller time step are logged with the reason of their last halving: the
+  // first 20 of them, then every 100th, so that a stalling run says what stalls it without
+  // flooding the log.
+  std::size_t retried_steps = 0;
   observers.step = [&](const tfm::TwoFluidStepReport& r) {
     ++steps;
+    if (r.retries > 0 && (++retried_steps <= 20 || retried_steps % 100 == 0))
+      log << fmt::format("t = {:.6g} s: step accepted at dt = {:.3g} s after {} halving(s) (retried step {}); last failure: {}\n",
+                         r.time, r.time_step, r.retries, retried_steps, r.retry_reason);
     if (options.progress && std::chrono::steady_clock::now() - last_report > std::chrono::milliseconds(250)) {
       last_report = std::chrono::steady_clock::now();
       options.progress->report(r.time, tc.end_time,

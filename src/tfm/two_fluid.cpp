@@ -1057,8 +1057,8 @@ TwoFluidStepReport TwoFluidSolver::step(TwoFluidState& state) {
   Impl& m = *impl_;
   const TwoFluidState old = state;
   int retries = 0;
+  std::string retry_reason;
   while (true) {
-    
     m.step_dt = m.dt;
     TwoFluidState trial = old;
     try {
@@ -1067,6 +1067,7 @@ TwoFluidStepReport TwoFluidSolver::step(TwoFluidState& state) {
       state = std::move(trial);
       r.time = state.time;
       r.retries = retries;
+      r.retry_reason = std::move(retry_reason);
       if (m.dt < m.s.time_step && ++m.successes >= m.s.successes_before_growth) {
         m.dt = std::min(m.dt * 1.5, m.s.time_step);
         m.successes = 0;
@@ -1074,6 +1075,7 @@ TwoFluidStepReport TwoFluidSolver::step(TwoFluidState& state) {
       return r;
     } catch (const StepFailure& failure) {
       ++retries;
+      retry_reason = fmt::format("{} (value {:.4g}) at {}, dt = {:.3g} s", failure.quantity, failure.value, failure.cell, m.dt);
       m.successes = 0;
       if (m.dt * 0.5 < m.s.min_time_step) {
         state = old;

@@ -167,6 +167,7 @@ struct TwoFluidStepReport {
   double time_step = 0.0;     ///< dt of the accepted step, s
   int outer_iterations = 0;
   int retries = 0;            ///< halvings before the step was accepted
+  std::string retry_reason;   ///< why the last halving was needed (quantity, value, where); empty without retries
   double solids_fraction_change = 0.0;  ///< last outer iteration's max |eps_s^(k+1) - eps_s^k|
   double continuity_residual = 0.0;     ///< max |div(mixture flux)| V / (A U_ref)
   double max_solids_fraction = 0.0;

@@ -37,5 +37,29 @@ TEST(TwoFluidDivergence, StopsWithTimeQuantityAndPlace) {
   EXPECT_EQ(st.time, 0.0);  // the state is left as it was before the failed step
 }
 
+// A step that only succeeds at a smaller time step says why it had to shrink (the run log prints it):
+// 500 times the paper's step on the fluidized start fails within its first steps.
+TEST(TwoFluidDivergence, RetriedStepReportsTheFailureThatShrankIt) {
+  auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml");
+  file.set("time.step=1e-2");
+  const TfmCase c = read_tfm_case(file.root());
+  TwoFluidSolver solver(c.grid, c.settings);
+  TwoFluidState st = solver.initial_bed(c.bed_height, c.bed_solids_fraction, 0.0, c.initial_granular_temperature,
+                                        c.initial_perturbation, c.initial_seed);
+  TwoFluidStepReport r;
+  int steps = 0;
+  for (; steps < 20 && r.retries == 0; ++steps) {
+    r = solver.step(st);
+    if (r.retries == 0) {
+      EXPECT_TRUE(r.retry_reason.empty()) << r.retry_reason;
+    }
+  }
+  ASSERT_GT(r.retries, 0) << "20 steps at dt = 1e-2 s were accepted without halving";
+  EXPECT_LT(r.time_step, 1e-2);
+  EXPECT_NE(r.retry_reason.find(" at "), std::string::npos) << r.retry_reason;
+  EXPECT_NE(r.retry_reason.find("dt = "), std::string::npos) << r.retry_reason;
+  std::printf("step %d: %d halvings, last: %s\n", steps, r.retries, r.retry_reason.c_str());
+}
+
 }  // namespace
 }  // namespace bedmix::tfm
