@@ -411,7 +411,12 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
   if (simulated > 0.0) log << fmt::format("; {:.4g} s of stepping per simulated second", stepping / simulated);
   log << "\n";
 
-  if (result.completed && mixing_on) {
+  // A stopped run writes the mixing analysis of the frames it has (continuing it rewrites them), so
+  // that an interrupted run loses nothing already computed.
+  if (mixing_on && frames > 0) {
+    if (!result.completed)
+      result.notes.push_back(fmt::format("the run stopped at t = {:.6g} s: the mixing results are those of its first {} frames; "
+                                         "continuing the run (--resume) rewrites them", result.time, frames));
     InlineMixingResults mixed = write_inline_mixing(
         out_dir, analysis,
         {"dpm", file.source_name(), frames, result.particles, "particle frames", "time.end / output.every + 1"});

@@ -256,18 +256,23 @@ TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options)
   for (std::size_t k = half; k < result.samples.size(); ++k) sum += result.samples[k].pressure_drop;
   if (result.samples.size() > half) summary.mean_pressure_drop = sum / static_cast<double>(result.samples.size() - half);
 
+  // The mixing analysis of the tracers, written exactly as `bedmix mix` writes it; a stopped run
+  // writes that of the snapshots it has (continuing it rewrites them), so that an interrupted run
+  // loses nothing already computed.
+  if (frames > 0 || result.completed) {
+    InlineMixingResults mixed = write_inline_mixing(
+        out_dir, analysis,
+        {"tfm", file.source_name(), frames, tc.tracer_count, "tracer snapshots", "time.end / time.snapshot_interval + 1"});
+    summary.curves = std::move(mixed.curves);
+    summary.notes = std::move(mixed.notes);
+    summary.warnings = std::move(mixed.warnings);
+  }
   if (!result.completed) {
-    log << fmt::format("stopped at t = {:.6g} s after {} steps with a checkpoint (continue with bedmix run --resume)\n",
-                       summary.time, summary.steps);
+    log << fmt::format("stopped at t = {:.6g} s after {} steps with a checkpoint (continue with bedmix run --resume); "
+                       "mixing results of its {} tracer snapshots written\n",
+                       summary.time, summary.steps, frames);
     return summary;
   }
-  // The mixing analysis of the tracers, written exactly as `bedmix mix` writes it.
-  InlineMixingResults mixed = write_inline_mixing(
-      out_dir, analysis,
-      {"tfm", file.source_name(), frames, tc.tracer_count, "tracer snapshots", "time.end / time.snapshot_interval + 1"});
-  summary.curves = std::move(mixed.curves);
-  summary.notes = std::move(mixed.notes);
-  summary.warnings = std::move(mixed.warnings);
 
   log << fmt::format("reached t = {:.6g} s in {} steps ({} retries), {} tracer snapshots, {} field frames\n", summary.time,
                      summary.steps, summary.retries, frames, field_frames)

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "support/cli_process.hpp"
+#include "support/partial_results.hpp"
 #include "support/temp_dir.hpp"
 #include "tiny_cases.hpp"
 
@@ -114,7 +115,9 @@ TEST(CliRun, CoupledRunInterruptedAndResumedMatchesAStraightRun) {
   if (code == 0) GTEST_SKIP() << "the run finished before the interrupt arrived";
   EXPECT_EQ(code, 130);
   ASSERT_TRUE(std::filesystem::exists(dir / "stopped/checkpoint/state.bin"));
-  EXPECT_FALSE(std::filesystem::exists(dir / "stopped/mixing.csv"));
+  // the stopped run wrote the mixing analysis of its frames so far: rows of the straight run's
+  std::string bad;
+  EXPECT_GT(test::rows_within(test::slurp(dir / "stopped/mixing.csv"), test::slurp(dir / "straight/mixing.csv"), &bad), 0) << bad;
   ASSERT_EQ(run_to_end("run --resume " + out), 0);
   for (const char* f : {"dump/particles_000000.lammpstrj", "dump/particles_000006.lammpstrj",
                         "dump/particles_000012.lammpstrj", "timeseries.csv", "mixing.csv", "mixing_times.csv"})
@@ -189,7 +192,10 @@ TEST(CliRun, TwoFluidInterruptLeavesACheckpointAndResumeMatchesAStraightRun) {
   if (code == 0) GTEST_SKIP() << "the run finished before the interrupt arrived";
   EXPECT_EQ(code, 130);
   ASSERT_TRUE(std::filesystem::exists(dir / "stopped/checkpoint/state.bin"));
-  EXPECT_FALSE(std::filesystem::exists(dir / "stopped/mixing_times.csv"));
+  // the stopped run wrote the mixing analysis of its snapshots so far: rows of the straight run's
+  std::string bad;
+  EXPECT_GT(test::rows_within(test::slurp(dir / "stopped/mixing.csv"), test::slurp(dir / "straight/mixing.csv"), &bad), 0) << bad;
+  EXPECT_TRUE(std::filesystem::exists(dir / "stopped/mixing_times.csv"));
   ASSERT_EQ(run_to_end("run --resume " + out), 0);
   // Bit for bit: every output of the resumed run equals the straight run's.
   for (const char* f : {"timeseries.csv", "mixing.csv", "mixing_times.csv", "fields.pvd", "dump/tracers_000002.lammpstrj",

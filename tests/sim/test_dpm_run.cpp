@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "sim/dpm_run.hpp"
+#include "support/partial_results.hpp"
 #include "support/temp_dir.hpp"
 
 namespace bedmix::sim {
@@ -130,11 +131,16 @@ TEST(DpmRun, ResumeContinuesBitForBit) {
   test::TempDir dir("dpm-resume");
   RunOptions stop;
   stop.stop_after_steps = 17;  // between frames and checkpoints, after the lagged pressure factor has aged
+  std::string stopped_mixing;
   run_stop_and_resume(std::string(dpm_case) + "checkpoint_every = 0.0025\n[settle]\ntime = 0.002\n", dir, stop,
                       [&](const DpmRunResult& first) {
                         EXPECT_EQ(first.steps, 17);
-                        EXPECT_FALSE(std::filesystem::exists(dir / "stopped/mixing.csv"));
+                        // the stopped run wrote the mixing analysis of its frames so far
+                        stopped_mixing = slurp(dir / "stopped/mixing.csv");
                       });
+  std::string bad;
+  EXPECT_GT(test::rows_within(stopped_mixing, slurp(dir / "straight/mixing.csv"), &bad), 0)
+      << "the stopped run's mixing rows are not those of the straight run: " << bad;
   for (const char* f : {"dump/particles_000000.lammpstrj", "dump/particles_000001.lammpstrj",
                         "dump/particles_000002.lammpstrj", "vtk/gas_000002.vtr", "gas.pvd", "particles.pvd",
                         "timeseries.csv", "mixing.csv", "mixing_times.csv"})
