@@ -1,0 +1,178 @@
+#!/usr/bin/env python3
+"""Bubble statistics of bedmix two-fluid runs, from their gas/solids field frames.
+
+For each run folder (a `bedmix run` results folder with vtk/fields_NNNNNN.vtr and fields.pvd, or
+every case folder of a `bedmix study` folder) and each field frame in [--from, --to] s:
+
+- the bed height H: the bottom of the first cell row whose mean solids fraction is below 0.1
+  (the definition `bedmix report` uses);
+- voids: 4-connected groups of cells below H with solids fraction below --void (default 0.2),
+  leaving out the lowest --skip-rows rows (the distributor region, default 2);
+- per frame the void area fraction of the bed (void cells over cells below H), the number of
+  voids, and their equivalent diameters sqrt(4 A / pi) (2D) or (6 V / pi)^(1/3) (3D).
+
+It prints one Markdown row per run with the means over the frames, and the void fraction that
+the two-phase theory of fluidization would give for voids of the measured mean diameter:
+delta = (U - U_mf) / u_b with u_b = (U - U_mf) + k sqrt(g d_b), k = 0.5 for 2D bubbles
+(Pyle and Harrison, Chem. Eng. Sci. 22 (1967) 531: 0.48) and 0.711 in 3D (Davidson and
+Harrison 1963); U - U_mf is the case's excess velocity (read from its case.toml). The theory
+assumes all excess gas rises as bubbles, so a measured void fraction far below it says the excess
+gas passes through the emulsion instead (a more expanded, less bubbly bed).
+
+Only the Python standard library; reads the appended-raw VTK that bedmix writes (Float64 data,
+UInt64 block headers). Usage:
+
+    scripts/bubble_stats.py DIR... [--from 0.5] [--to 1e9] [--void 0.2] [--skip-rows 2]
+"""
+import argparse
+import math
+import pathlib
+import re
+import struct
+import sys
+import xml.etree.ElementTree as ET
+
+
+def read_vtr(path):
+    """The cell counts (nx, ny, nz), the coordinates and the solids fraction of a bedmix .vtr."""
+    raw = path.read_bytes()
+    start = raw.index(b'<AppendedData encoding="raw">')
+    data = raw.index(b"_", start) + 1
+    head = raw[:start].decode()
+    extent = [int(v) for v in re.search(r'WholeExtent="([^"]+)"', head).group(1).split()]
+    counts = (extent[1] - extent[0], extent[3] - extent[2], extent[5] - extent[4])
+
+    def array(name):
+        m = re.search(r'Name="%s"[^>]*offset="(\d+)"' % name, head)
+        if not m:
+            sys.exit(f"{path}: no DataArray {name}")
+        off = data + int(m.group(1))
+        nbytes = struct.unpack("<Q", raw[off:off + 8])[0]
+        return struct.unpack("<%dd" % (nbytes // 8), raw[off + 8:off + 8 + nbytes])
+
+    return counts, array("x"), array("y"), array("z"), array("solids_fraction")
+
+
+def frame_times(run):
+    pvd = run / "fields.pvd"
+    if not pvd.exists():
+        return []
+    out = []
+    for ds in ET.parse(pvd).getroot().iter("DataSet"):
+        out.append((float(ds.get("timestep")), run / ds.get("file")))
+    return out
+
+
+def case_value(run, section, key):
+    """A number from the run's case.toml (as run), or None."""
+    text = (run / "case.toml").read_text() if (run / "case.toml").exists() else ""
+    current = None
+    for line in text.splitlines():
+        line = line.split("#")[0].strip()
+        if line.startswith("["):
+            current = line.strip("[]").strip()
+        elif "=" in line and current == section:
+            k, v = (s.strip() for s in line.split("=", 1))
+            if k == key:
+                try:
+                    return float(v)
+                except ValueError:
+                    return None
+    return None
+
+
+def frame_stats(path, void, skip_rows):
+    (nx, ny, nz), x, y, z, es = read_vtr(path)
+    dims = 3 if ny > 1 else 2
+    cell = lambda i, j, k: (k * ny + j) * nx + i
+    layer = nx * ny
+    height_row = nz
+    for k in range(nz):
+        if sum(es[k * layer:(k + 1) * layer]) / layer < 0.1:
+            height_row = k
+            break
+    bed_cells = height_row * layer
+    if bed_cells == 0:
+        return z[height_row] - z[0], 0.0, 0, []
+    seen = set()
+    sizes = []
+    for k in range(skip_rows, height_row):
+        for j in range(ny):
+            for i in range(nx):
+                c = cell(i, j, k)
+                if es[c] >= void or c in seen:
+                    continue
+                stack, n = [(i, j, k)], 0
+                seen.add(c)
+                while stack:
+                    a, b, d = stack.pop()
+                    n += 1
+                    for da, db, dd in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)):
+                        p, q, r = a + da, b + db, d + dd
+                        if 0 <= p < nx and 0 <= q < ny and skip_rows <= r < height_row:
+                            cc = cell(p, q, r)
+                            if cc not in seen and es[cc] < void:
+                                seen.add(cc)
+                                stack.append((p, q, r))
+                sizes.append(n)
+    hx, hz = x[1] - x[0], z[1] - z[0]
+    hy = y[1] - y[0]
+    diameters = []
+    for n in sizes:
+        if dims == 2:
+            diameters.append(math.sqrt(4.0 * n * hx * hz / math.pi))
+        else:
+            diameters.append((6.0 * n * hx * hy * hz / math.pi) ** (1.0 / 3.0))
+    return z[height_row] - z[0], sum(sizes) / bed_cells, len(sizes), diameters
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("dirs", nargs="+")
+    ap.add_argument("--from", dest="t0", type=float, default=0.5)
+    ap.add_argument("--to", dest="t1", type=float, default=1e9)
+    ap.add_argument("--void", type=float, default=0.2)
+    ap.add_argument("--skip-rows", type=int, default=2)
+    a = ap.parse_args()
+    runs = []
+    for d in map(pathlib.Path, a.dirs):
+        if (d / "fields.pvd").exists():
+            runs.append(d)
+        else:
+            runs += sorted((p.parent for p in d.glob("*/fields.pvd")),
+                           key=lambda p: [float(v) if re.fullmatch(r"[-+.\deE]+", v) else 0.0
+                                          for v in re.findall(r"=([^,]+)", p.name)] or [0.0])
+    if not runs:
+        sys.exit("no run folder with fields.pvd among " + " ".join(a.dirs))
+    print(f"Frames in [{a.t0:g}, {min(a.t1, 1e8):g}] s; voids: solids fraction < {a.void:g} below the bed "
+          f"height, above the lowest {a.skip_rows} rows.\n")
+    print("| run | frames | mean H (mm) | void fraction of the bed | voids per frame | mean void diameter (mm) "
+          "| largest (mm) | two-phase theory void fraction |")
+    print("|---|---|---|---|---|---|---|---|")
+    for run in runs:
+        frames = [(t, p) for t, p in frame_times(run) if a.t0 - 1e-9 <= t <= a.t1 + 1e-9]
+        if not frames:
+            print(f"| {run.name} | 0 | - | - | - | - | - | - |")
+            continue
+        hs, fracs, counts, diams = [], [], [], []
+        for _, p in frames:
+            h, f, n, d = frame_stats(p, a.void, a.skip_rows)
+            hs.append(h)
+            fracs.append(f)
+            counts.append(n)
+            diams += d
+        mean = lambda v: sum(v) / len(v) if v else float("nan")
+        db = mean(diams)
+        excess = case_value(run, "gas", "excess_velocity")
+        theory = "-"
+        if excess and diams:
+            dims = 3 if "3D" in (run / "log.txt").read_text(errors="ignore")[:400] else 2
+            k = 0.5 if dims == 2 else 0.711
+            ub = excess + k * math.sqrt(9.81 * db)
+            theory = f"{excess / ub:.3f}"
+        print(f"| {run.name} | {len(frames)} | {1e3 * mean(hs):.1f} | {mean(fracs):.4f} | {mean(counts):.2f} | "
+              f"{1e3 * db:.2f} | {1e3 * max(diams, default=float('nan')):.2f} | {theory} |")
+
+
+if __name__ == "__main__":
+    main()
