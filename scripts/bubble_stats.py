@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Bubble statistics of bedmix two-fluid runs, from their gas/solids field frames.
+"""Bubble statistics of bedmix two-fluid and CFD-DEM runs, from their field frames.
 
-For each run folder (a `bedmix run` results folder with vtk/fields_NNNNNN.vtr and fields.pvd, or
-every case folder of a `bedmix study` folder) and each field frame in [--from, --to] s:
+For each run folder (a `bedmix run` results folder with its field series: fields.pvd of a two-fluid
+run, gas.pvd of a CFD-DEM run; or every case folder of a `bedmix study` folder) and each field frame in [--from, --to] s:
 
 - the bed height H: the bottom of the first cell row whose mean solids fraction is below 0.1
   (the definition `bedmix report` uses);
@@ -53,9 +53,16 @@ def read_vtr(path):
     return counts, array("x"), array("y"), array("z"), array("solids_fraction")
 
 
+def series_file(run):
+    for name in ("fields.pvd", "gas.pvd"):
+        if (run / name).exists():
+            return run / name
+    return None
+
+
 def frame_times(run):
-    pvd = run / "fields.pvd"
-    if not pvd.exists():
+    pvd = series_file(run)
+    if pvd is None:
         return []
     out = []
     for ds in ET.parse(pvd).getroot().iter("DataSet"):
@@ -93,7 +100,7 @@ def frame_stats(path, void, skip_rows):
             break
     bed_cells = height_row * layer
     if bed_cells == 0:
-        return z[height_row] - z[0], 0.0, 0, []
+        return z[height_row] - z[0], 0.0, 0, [], dims
     seen = set()
     sizes = []
     for k in range(skip_rows, height_row):
@@ -123,7 +130,7 @@ def frame_stats(path, void, skip_rows):
             diameters.append(math.sqrt(4.0 * n * hx * hz / math.pi))
         else:
             diameters.append((6.0 * n * hx * hy * hz / math.pi) ** (1.0 / 3.0))
-    return z[height_row] - z[0], sum(sizes) / bed_cells, len(sizes), diameters
+    return z[height_row] - z[0], sum(sizes) / bed_cells, len(sizes), diameters, dims
 
 
 def main():
@@ -136,10 +143,10 @@ def main():
     a = ap.parse_args()
     runs = []
     for d in map(pathlib.Path, a.dirs):
-        if (d / "fields.pvd").exists():
+        if series_file(d):
             runs.append(d)
         else:
-            runs += sorted((p.parent for p in d.glob("*/fields.pvd")),
+            runs += sorted({p.parent for p in list(d.glob("*/fields.pvd")) + list(d.glob("*/gas.pvd"))},
                            key=lambda p: [float(v) if re.fullmatch(r"[-+.\deE]+", v) else 0.0
                                           for v in re.findall(r"=([^,]+)", p.name)] or [0.0])
     if not runs:
@@ -155,8 +162,9 @@ def main():
             print(f"| {run.name} | 0 | - | - | - | - | - | - |")
             continue
         hs, fracs, counts, diams = [], [], [], []
+        dims = 2
         for _, p in frames:
-            h, f, n, d = frame_stats(p, a.void, a.skip_rows)
+            h, f, n, d, dims = frame_stats(p, a.void, a.skip_rows)
             hs.append(h)
             fracs.append(f)
             counts.append(n)
@@ -166,7 +174,6 @@ def main():
         excess = case_value(run, "gas", "excess_velocity")
         theory = "-"
         if excess and diams:
-            dims = 3 if "3D" in (run / "log.txt").read_text(errors="ignore")[:400] else 2
             k = 0.5 if dims == 2 else 0.711
             ub = excess + k * math.sqrt(9.81 * db)
             theory = f"{excess / ub:.3f}"
