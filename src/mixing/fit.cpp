@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -373,7 +374,13 @@ MixingTime fit_mixing_time(std::span<const double> time, std::span<const double>
       const double f = (exponential.rss - oscillating.rss) / (oscillating.rss / d2);
       const double p = oscillating.rss > 0 ? f_test_p_value(f, 1.0, d2) : (exponential.rss > 0 ? 0.0 : 1.0);
       out.oscillation_p_value = p;
-      if (p < 0.01 && oscillating.converged) {
+      // ... and only when the data reach the first overshoot (omega t = pi/2, where cos turns
+      // negative and M passes 1): an oscillating fit whose first overshoot lies beyond the last
+      // point describes no oscillation in the data, only a slow start (cos(omega t) ~ 1 -
+      // (omega t)^2 / 2), and its free-asymptote check is then degenerate (the "asymptote" is the
+      // midline of a cosine the data show a quarter of).
+      const bool overshoot_seen = std::abs(oscillating.p[2]) * span > 0.5 * std::numbers::pi;
+      if (p < 0.01 && oscillating.converged && overshoot_seen) {
         chosen = oscillating;
         out.model = FitModel::oscillating;
       }

@@ -84,8 +84,33 @@ TEST(Fit, ACurveCutOffWhileStillRisingIsReportedAsTooShortNotAsLevellingOff) {
   const auto c = sample(0, 0.5, 51, [&](double t) { return 0.015 + 0.3 * std::max(0.0, t - 0.25) + noise(); });
   const MixingTime r = fit_mixing_time(c.t, c.m, FitModel::automatic);
   EXPECT_FALSE(r.t95);
-  EXPECT_NE(r.note.find("still rising"), std::string::npos) << r.note;
+  // (with the exponential model, which automatic keeps for a curve without an overshoot, the
+  // refusal is the far extrapolation; with the oscillating one, the still-rising check)
+  EXPECT_TRUE(r.note.find("still rising") != std::string::npos || r.note.find("far beyond the data") != std::string::npos)
+      << r.note;
   EXPECT_EQ(r.note.find("levels off"), std::string::npos) << r.note;
+  const MixingTime osc = fit_mixing_time(c.t, c.m, FitModel::oscillating);
+  EXPECT_FALSE(osc.t95);
+  EXPECT_NE(osc.note.find("still rising"), std::string::npos) << osc.note;
+  EXPECT_EQ(osc.note.find("levels off"), std::string::npos) << osc.note;
+}
+
+TEST(Fit, ASlowStartIsNotAnOscillation) {
+  // A curve with a slow start and no overshoot, M = 1 - exp(-(t/1.2)^2), to 0.94 at 2 s (the shape
+  // of a bed's mixing curves: quiet, then mixing). The oscillating model fits the slow start with a
+  // quarter of a cosine, significantly better by the F-test, but the data never pass its first
+  // overshoot: automatic keeps the exponential model and gives its t95.
+  const auto c = sample(0, 2, 201, [](double t) { return 1 - std::exp(-(t / 1.2) * (t / 1.2)); });
+  const MixingTime osc = fit_mixing_time(c.t, c.m, FitModel::oscillating);
+  EXPECT_LT(std::abs(osc.omega) * 2.0, 0.5 * std::numbers::pi) << "the oscillating fit reaches its first overshoot";
+  const MixingTime r = fit_mixing_time(c.t, c.m, FitModel::automatic);
+  EXPECT_EQ(r.model, FitModel::exponential);
+  ASSERT_TRUE(r.oscillation_p_value);
+  EXPECT_LT(*r.oscillation_p_value, 0.01) << "the F-test alone would keep the oscillating model";
+  ASSERT_TRUE(r.t95) << r.note;
+  const MixingTime e = fit_mixing_time(c.t, c.m, FitModel::exponential);
+  ASSERT_TRUE(e.t95);
+  EXPECT_DOUBLE_EQ(*r.t95, *e.t95);
 }
 
 TEST(Fit, NoT95ForAGrowingDeviationTooFewPointsOrFarExtrapolation) {
