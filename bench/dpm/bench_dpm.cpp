@@ -5,7 +5,8 @@
 //       cases/paper/dpm.toml (18,000 particles, 10 x 10 x 60 cells) at PRESSURE (2e5): settle (DEM
 //       alone), run WARM_S with the gas on, then time MEASURE_S. GAS_OUTER_ITERATIONS > 0: at most
 //       that many outer iterations per gas step, the last accepted (dpm.gas_require_convergence =
-//       false); 0: the case's. PRESSURE_SOLVER: dpm.gas_pressure_solver (default: the case's).
+//       false); 0: the case's. PRESSURE_SOLVER: dpm.gas_pressure_solver (default or "case": the case's).
+//       Further arguments KEY=VALUE are set in the case as `bedmix run --set` would (e.g. dem.skin=2e-4).
 //   bench_dpm scale [PARTICLES] [GAS_STEPS]
 //       a lattice bed of PARTICLES 1 mm spheres (1,000,000: 100^3 in 0.1 x 0.1 x 0.1 m of a 0.1 x 0.1 x
 //       0.3 m box, 40 x 40 x 120 cells), u_mf + 0.177 m/s at 2 bar, GAS_STEPS (4) steps of the paper's
@@ -13,10 +14,14 @@
 // Both print wall and process-CPU seconds (the machine is shared: CPU / wall shows the share got).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <ctime>
 #include <string>
+#include <vector>
 
 #include "config/case_file.hpp"
 #include "core/constants.hpp"
@@ -34,12 +39,14 @@ struct Split {
   double wall = 0.0, cpu = 0.0, dem = 0.0, mapping = 0.0, gas = 0.0, simulated = 0.0;
   double dem_cpu = 0.0, mapping_cpu = 0.0, gas_cpu = 0.0;
   long steps = 0, outer = 0;
+  long long dem_steps = 0, list_builds = 0;
 };
 
 Split time_steps(dpm::CoupledSolver& solver, double dt, long steps) {
   Split s;
   const auto t0 = Clock::now();
   const double c0 = cpu_seconds();
+  const long long steps0 = solver.dem().step_count(), builds0 = solver.dem().rebuild_count();
   for (long k = 0; k < steps; ++k) {
     const auto r = solver.step(dt);
     s.dem += r.dem_seconds;
@@ -54,6 +61,8 @@ Split time_steps(dpm::CoupledSolver& solver, double dt, long steps) {
   s.cpu = cpu_seconds() - c0;
   s.simulated = dt * static_cast<double>(steps);
   s.steps = steps;
+  s.dem_steps = solver.dem().step_count() - steps0;
+  s.list_builds = solver.dem().rebuild_count() - builds0;
   return s;
 }
 
@@ -65,6 +74,8 @@ void print(const char* what, const Split& s, std::size_t particles) {
              "(DEM {:.1f} s, mapping {:.1f} s, gas {:.1f} s)\n",
              s.wall * per, s.dem * per, s.mapping * per, s.gas * per, s.cpu * per, s.dem_cpu * per, s.mapping_cpu * per,
              s.gas_cpu * per);
+  fmt::print("  DEM: {} steps, {} neighbour-list builds (one per {:.1f} steps)\n", s.dem_steps, s.list_builds,
+             s.list_builds > 0 ? static_cast<double>(s.dem_steps) / static_cast<double>(s.list_builds) : 0.0);
 }
 
 dpm::CoupledSolver make_solver(sim::DpmCase& d) {
@@ -72,9 +83,11 @@ dpm::CoupledSolver make_solver(sim::DpmCase& d) {
                             dem::Solver(d.dem.solver, std::move(d.dem.particles)), d.substeps);
 }
 
-int paper(double pressure, double settle, double warm, double measure, int outer, const std::string& pressure_solver) {
+int paper(double pressure, double settle, double warm, double measure, int outer, const std::string& pressure_solver,
+          const std::vector<std::string>& overrides) {
   auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/dpm.toml");
   file.set(fmt::format("gas.pressure={}", pressure));
+  for (const std::string& o : overrides) file.set(o);
   if (outer > 0) {
     file.set(fmt::format("dpm.gas_outer_iterations={}", outer));
     file.set("dpm.gas_require_convergence=false");
@@ -97,7 +110,18 @@ int paper(double pressure, double settle, double warm, double measure, int outer
   print("measured", time_steps(solver, dt, std::lround(measure / dt)), n);
   double mean_z = 0.0;
   for (const Vec3& x : solver.dem().particles().x) mean_z += x.z;
-  fmt::print("mean particle height {:.4g} m at t = {:.4g} s\n", mean_z / static_cast<double>(n), solver.time());
+  // FNV-1a over the bytes of the positions and velocities: equal hashes, the same trajectory bit for bit.
+  std::uint64_t hash = 1469598103934665603ull;
+  const auto& p = solver.dem().particles();
+  for (const auto* a : {&p.x, &p.v})
+    for (const Vec3& x : *a)
+      for (double c : {x.x, x.y, x.z}) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &c, sizeof bits);
+        for (int b = 0; b < 8; ++b) hash = (hash ^ ((bits >> (8 * b)) & 0xffu)) * 1099511628211ull;
+      }
+  fmt::print("mean particle height {:.4g} m at t = {:.4g} s, state hash {:016x} (order of the particles included)\n",
+             mean_z / static_cast<double>(n), solver.time(), hash);
   return 0;
 }
 
@@ -146,8 +170,10 @@ int main(int argc, char** argv) {
   const auto arg = [&](int k, double fallback) { return argc > k ? std::stod(argv[k]) : fallback; };
   try {
     if (mode == "scale") return scale(std::lround(arg(2, 1e6)), std::lround(arg(3, 4)));
-    return paper(arg(2, 2e5), arg(3, 0.3), arg(4, 0.02), arg(5, 0.05), static_cast<int>(arg(6, 0)),
-                 argc > 7 ? std::string(argv[7]) : std::string());
+    std::string solver = argc > 7 ? std::string(argv[7]) : std::string();
+    if (solver == "case") solver.clear();
+    return paper(arg(2, 2e5), arg(3, 0.3), arg(4, 0.02), arg(5, 0.05), static_cast<int>(arg(6, 0)), solver,
+                 std::vector<std::string>(argv + std::min(argc, 8), argv + argc));
   } catch (const std::exception& e) {
     fmt::print(stderr, "bench_dpm: {}\n", e.what());
     return 1;
