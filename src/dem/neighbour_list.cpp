@@ -12,9 +12,10 @@ PeriodicImage::PeriodicImage(const Box& box, const std::array<bool, 3>& periodic
   for (std::size_t a = 0; a < 3; ++a) inverse_length[a] = periodic[a] ? 1.0 / length[a] : 0.0;
 }
 
-void CellGrid::bin(std::span<const Vec3> x, const Box& box, double min_cell_size, int threads) {
+void CellGrid::bin(std::span<const Vec3> x, const Box& box, double min_cell_size, int threads,
+                   double cells_per_particle) {
   const Vec3 extent = box.extent();
-  const double max_cells = 2.0 * static_cast<double>(x.size()) + 64.0;
+  const double max_cells = cells_per_particle * static_cast<double>(x.size()) + 64.0;
   double size = min_cell_size;
   for (;;) {
     double total = 1.0;
@@ -59,7 +60,11 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
   const std::size_t n = x.size();
   double r_max = 0.0;
   for (double r : radius) r_max = std::max(r_max, r);
-  grid_.bin(x, box, 2.0 * r_max + skin, std::max(1, threads));
+  // Cells as close to the pair reach as the budget of cells allows: the 27 cells around a particle
+  // are its candidates, so cells 1.25x larger than the reach test twice as many pairs (a bed filling
+  // a fifth of a tall box, as the paper's, needs about 4 cells per particle for the smallest size;
+  // 8 allowed, 32 bytes of cell starts per particle). The pairs found do not depend on the cells.
+  grid_.bin(x, box, 2.0 * r_max + skin, std::max(1, threads), 8.0);
   const PeriodicImage image(box, periodic);
 
   // Rows in parallel: each thread takes a contiguous block of particles, so the list is the same

@@ -23,9 +23,11 @@ struct CellGrid {
   std::vector<std::uint32_t> particles; ///< particle slots ordered by cell (stable)
   std::vector<std::uint32_t> cell_index_; ///< cell of each particle at the last bin (scratch)
 
-  /// Bins `x` into cells no smaller than `min_cell_size` (at most about two cells per particle).
-  /// Periodic axes need at least three cells; the caller checks the box is large enough.
-  void bin(std::span<const Vec3> x, const Box& box, double min_cell_size, int threads = 1);
+  /// Bins `x` into cells no smaller than `min_cell_size` (at most about `cells_per_particle` cells
+  /// per particle: cells grow by 1.25x until they fit). Periodic axes need at least three cells;
+  /// the caller checks the box is large enough.
+  void bin(std::span<const Vec3> x, const Box& box, double min_cell_size, int threads = 1,
+           double cells_per_particle = 2.0);
   std::size_t cells() const { return static_cast<std::size_t>(count[0]) * count[1] * count[2]; }
   std::array<int, 3> cell_of(const Vec3& p) const;
 };
