@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace bedmix::closures {
 namespace {
@@ -39,16 +40,19 @@ double drag_van_der_hoef_2005(double solids_fraction, double /*reynolds*/, doubl
 
 // Beetstra, van der Hoef & Kuipers, AIChE J. 53 (2007) 489, eq 16:
 // F = F0 + 0.413 Re/(24 eps^2) [1/eps + 3 eps phi + 8.4 Re^-0.343] / [1 + 10^(3 phi) Re^-(1+4 phi)/2].
-// Numerator and denominator are multiplied by Re^((1+4 phi)/2) so that Re -> 0 stays finite.
+// The bracket's denominator as 1 + exp(3 phi ln 10 - (1+4 phi)/2 ln Re) (one log and two exp per call
+// instead of three pow: the drag is evaluated per particle and gas step in the CFD-DEM coupling);
+// Re -> 0 gives exp -> inf and the inertial term -> 0, as it should.
 double drag_beetstra_2007(double solids_fraction, double reynolds, double viscosity, double diameter) {
   const double phi = solids_fraction;
   const double eps = 1.0 - phi;
   const double re = std::max(reynolds, 0.0);
   double f = stokes_drag_f0(phi);
   if (re > 0.0) {
-    const double lift = std::pow(re, 0.5 * (1.0 + 4.0 * phi));
-    const double numerator = re / eps + 3.0 * eps * phi * re + 8.4 * std::pow(re, 1.0 - 0.343);
-    f += 0.413 / (24.0 * eps * eps) * numerator * lift / (lift + std::pow(10.0, 3.0 * phi));
+    const double log_re = std::log(re);
+    const double numerator = re / eps + 3.0 * eps * phi * re + 8.4 * std::exp((1.0 - 0.343) * log_re);
+    const double denominator = 1.0 + std::exp(3.0 * phi * std::numbers::ln10 - 0.5 * (1.0 + 4.0 * phi) * log_re);
+    f += 0.413 / (24.0 * eps * eps) * numerator / denominator;
   }
   return beta_from_normalised(f, phi, viscosity, diameter);
 }

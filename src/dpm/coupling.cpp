@@ -389,10 +389,17 @@ void ParticleStencils::compute(const Grid& grid, const fluid::Boundaries& bc, co
   for (std::ptrdiff_t q = 0; q < count; ++q) {
     const auto p = static_cast<std::size_t>(q);
     const Vec3& x = particles.x[p];
-    stencils_[cell_lattice][p] = packed(cell_stencil(grid, x));
-    for (int a = 0; a < 3; ++a)
-      if (grid.is_active(a))
-        stencils_[static_cast<std::size_t>(a)][p] = packed(face_stencil(grid, ranges[static_cast<std::size_t>(a)], a, x));
+    const std::array<AxisStencil, 3> cell = cell_stencil(grid, x);
+    stencils_[cell_lattice][p] = packed(cell);
+    // A face lattice differs from the cell lattice only along its own axis (face_stencil): the
+    // other two axes are copied, the same numbers as computing them again.
+    for (int a = 0; a < 3; ++a) {
+      if (!grid.is_active(a)) continue;
+      const auto sa = static_cast<std::size_t>(a);
+      std::array<AxisStencil, 3> face = cell;
+      face[sa] = axis_stencil(x[sa], grid.origin[sa], grid.h(a), 0.0, ranges[sa][0], ranges[sa][1]);
+      stencils_[sa][p] = packed(face);
+    }
   }
 }
 
