@@ -22,6 +22,7 @@
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
 #include "fluid/banded_cholesky.hpp"
+#include "fluid/momentum_predictor.hpp"
 
 namespace bedmix::fluid {
 namespace {
@@ -33,32 +34,6 @@ using ColumnMatrix = Eigen::SparseMatrix<double>;
 constexpr std::string_view axis_letter(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
 
 std::string cell_text(const Index3& p) { return fmt::format("({}, {}, {})", p[0], p[1], p[2]); }
-
-// TVD limiters psi(r) (Sweby 1984): van Leer (1974), Superbee (Roe 1985).
-double limiter(ConvectionScheme scheme, double r) {
-  switch (scheme) {
-    case ConvectionScheme::van_leer: return (r + std::abs(r)) / (1.0 + std::abs(r));
-    case ConvectionScheme::superbee: return std::max({0.0, std::min(2.0 * r, 1.0), std::min(r, 2.0)});
-    case ConvectionScheme::upwind: return 0.0;
-  }
-  return 0.0;
-}
-
-// Face value of a TVD scheme between the upwind value c and the downwind value d, with u the value
-// one further upwind: c + psi(r) (d - c)/2, r = (c - u)/(d - c).
-// For van Leer, psi(r) (d - c)/2 = r b / (1 + r) = a b / (a + b) when a = c - u and b = d - c have
-// the same sign (r > 0), else 0: the same value with one division instead of two (the momentum
-// kernel's hot spot).
-inline double tvd_value(ConvectionScheme scheme, double far_upwind, double upwind, double downwind) {
-  const double jump = downwind - upwind;
-  if (std::abs(jump) <= 1e-300) return upwind;
-  if (scheme == ConvectionScheme::van_leer) {
-    const double rise = upwind - far_upwind;
-    return rise * jump > 0.0 ? upwind + rise * jump / (rise + jump) : upwind;
-  }
-  const double r = (upwind - far_upwind) / jump;
-  return upwind + 0.5 * limiter(scheme, r) * jump;
-}
 
 using Factor = Eigen::SimplicialLDLT<ColumnMatrix, Eigen::Lower, Eigen::AMDOrdering<int>>;
 
@@ -130,6 +105,7 @@ struct GasSolver::Workspace {
   FaceField u_star;          // momentum predictor
   FaceField old_velocity;    // u^n
   FaceField a_p;             // momentum diagonal per face (kg/s)
+  FaceField diagonal_base, source_base;  // the parts of a_P and b fixed within a step
   FaceField d_matrix;        // eps_f A / a_P of the pressure matrix
   Field p_corr;              // pressure correction
   std::vector<std::array<int, 2>> unknown;  // per axis
@@ -223,6 +199,8 @@ GasSolver::GasSolver(const Grid& grid, const Boundaries& boundaries, const GasSo
   w.divergence = make_cell_field(grid_);
   w.u_star = make_face_field(grid_);
   w.a_p = make_face_field(grid_, 1.0);
+  w.diagonal_base = make_face_field(grid_, 1.0);
+  w.source_base = make_face_field(grid_);
   w.d_matrix = make_face_field(grid_);
   w.p_corr = make_cell_field(grid_);
   w.unknown.resize(3);
@@ -430,6 +408,32 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
   if (w.old_velocity[0].values().empty()) w.old_velocity = u;
   for (int a = 0; a < 3; ++a) w.old_velocity[a].values() = u[a].values();  // u^n (no reallocation)
   const FaceField& old_velocity = w.old_velocity;
+  // The parts of the momentum diagonal and source that do not change within a step:
+  // a_P = (rho eps^(n+1)/dt + beta) V + ..., b = (rho eps^n u^n/dt + eps^(n+1) rho g + beta v) V + ...
+  for (int a = 0; a < 3; ++a) {
+    if (!g.is_active(a)) continue;
+    const auto sa = static_cast<std::size_t>(a);
+    const double* drag = coupling.drag ? (*coupling.drag)[a].values().data() : nullptr;
+    const double* drag_v =
+        coupling.drag_times_solids_velocity ? (*coupling.drag_times_solids_velocity)[a].values().data() : nullptr;
+    const double* eps_face_n = w.eps_face_new[a].values().data();
+    const double* eps_face_o = w.eps_face_old[a].values().data();
+    const double* u_old = old_velocity[a].values().data();
+    double* diagonal_base = w.diagonal_base[a].values().data();
+    double* source_base = w.source_base[a].values().data();
+    const double inv_dt = 1.0 / dt;
+    const double gravity_a = s.gravity[sa];
+    const Layout& la = u[a].layout();
+    const auto [first, last] = w.unknown[sa];
+    for_each_face(g, a, first, last, [&](const Index3& f) {
+      const std::ptrdiff_t p = la.index(f);
+      const double beta = drag ? drag[p] : 0.0;
+      diagonal_base[p] = (rho * eps_face_n[p] * inv_dt + beta) * volume;
+      double b = (rho * eps_face_o[p] * u_old[p] * inv_dt + eps_face_n[p] * rho * gravity_a) * volume;
+      if (drag_v) b += drag_v[p] * volume;
+      source_base[p] = b;
+    });
+  }
   fill_velocity_ghosts(g, bc, eps_new.view(), u);
   fill_pressure_ghosts(g, bc, state.pressure.view());
 
@@ -477,138 +481,50 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
           }
     }
 
-    // Momentum predictor of every unknown face (Jacobi update from the latest iterate). The kernel
-    // works on linear indices: all face fields of one component share a layout, as do cell fields.
-    const Layout& lc = eps_new.layout();
-    const double* eps_n = eps_new.values().data();
-    std::array<int, 3> active_axes{};
-    int active_count = 0;
-    std::array<double, 3> axis_area{}, inv_h{};
-    std::array<bool, 3> periodic{};
+    // Momentum predictor of every unknown face (Jacobi update from the latest iterate),
+    // fluid/momentum_predictor.hpp.
+    detail::MomentumInputs mi;
+    mi.dimension = g.dimension;
+    mi.cells = g.cells;
+    mi.scheme = s.convection;
+    mi.convection = s.include_convection;
+    mi.cell_layout = eps_new.layout();
+    mi.porosity = eps_new.values().data();
+    mi.divergence = w.divergence.values().data();
+    mi.pressure = state.pressure.values().data();
+    mi.density = rho;
+    mi.viscosity = mu;
     for (int a = 0; a < 3; ++a) {
       const auto sa = static_cast<std::size_t>(a);
-      axis_area[sa] = g.face_area(a);
-      inv_h[sa] = 1.0 / g.h(a);
-      periodic[sa] = bc.periodic(a);
-      if (g.is_active(a)) active_axes[static_cast<std::size_t>(active_count++)] = a;
+      mi.periodic[sa] = bc.periodic(a);
+      mi.face_layout[sa] = u[a].layout();
+      mi.velocity[sa] = u[a].values().data();
+      mi.flux[sa] = w.flux[a].values().data();
+      mi.spacing[sa] = g.h(a);
+      mi.area[sa] = g.face_area(a);
     }
-    const double inv_dt = 1.0 / dt;
-    const bool tvd = s.convection != ConvectionScheme::upwind;
-    const double* divergence = w.divergence.values().data();
-    const double* pressure = state.pressure.values().data();
     for (int a = 0; a < 3; ++a) {
       if (!g.is_active(a)) continue;
       const auto sa = static_cast<std::size_t>(a);
-      const Layout& la = u[a].layout();
-      const double area_a = g.face_area(a);
-      const double h_a = g.h(a);
-      const double* ua = u[a].values().data();
-      const double* qa = w.flux[a].values().data();
-      const double* u_old = old_velocity[a].values().data();
-      const double* eps_face_n = w.eps_face_new[a].values().data();
-      const double* eps_face_o = w.eps_face_old[a].values().data();
-      double* star = w.u_star[a].values().data();
-      double* a_p_out = w.a_p[a].values().data();
-      std::copy(ua, ua + la.size(), star);
-      const auto [first, last] = w.unknown[sa];
-      const double* drag = coupling.drag ? (*coupling.drag)[a].values().data() : nullptr;
-      const double* drag_v =
-          coupling.drag_times_solids_velocity ? (*coupling.drag_times_solids_velocity)[a].values().data() : nullptr;
-      const double gravity_a = s.gravity[sa];
-      const std::ptrdiff_t cs_a = lc.stride[sa];
-      const double rho_area_half_a = 0.5 * rho * area_a;
-      const double mu_area_over_h_a = mu * area_a * inv_h[sa];
-      // What the face loop needs of each active axis b, computed once per component.
-      struct AxisTerms {
-        int b;
-        std::size_t sb;
-        std::ptrdiff_t fs_b, lbs_a, lbs_b, cs_b;
-        bool normal;
-        const Layout* lb;
-        const double* ub;
-        const double* qb;
-        double rho_area_half_b, mu_area_over_h_b, h_b;
-      };
-      std::array<AxisTerms, 3> axis_terms{};
-      for (int n_axis = 0; n_axis < active_count; ++n_axis) {
-        const int bx = active_axes[static_cast<std::size_t>(n_axis)];
-        const auto sb = static_cast<std::size_t>(bx);
-        const Layout& lb = u[bx].layout();
-        axis_terms[static_cast<std::size_t>(n_axis)] = {bx, sb, la.stride[sb], lb.stride[sa], lb.stride[sb], lc.stride[sb], bx == a, &lb,
-                                                       u[bx].values().data(), w.flux[bx].values().data(),
-                                                       0.5 * rho * axis_area[sb], mu * axis_area[sb] * inv_h[sb], g.h(bx)};
-      }
-      for_each_face(g, a, first, last, [&](const Index3& f) __attribute__((always_inline)) {
-        const std::ptrdiff_t p = la.index(f);
-        const std::ptrdiff_t c = lc.index(f);  // the cell on the upper side of face f
-        const std::ptrdiff_t cw = c - cs_a;     // the cell on its lower side
-        const double beta = drag ? drag[p] : 0.0;
-        double a_p = (rho * eps_face_n[p] * inv_dt + beta) * volume;
-        double b = (rho * eps_face_o[p] * u_old[p] * inv_dt + eps_face_n[p] * rho * gravity_a) * volume;
-        if (drag_v) b += drag_v[p] * volume;
-        double neighbours = 0.0;
-        const double u_p = ua[p];
-        for (int n_axis = 0; n_axis < active_count; ++n_axis) {
-          const AxisTerms& at = axis_terms[static_cast<std::size_t>(n_axis)];
-          const auto sb = at.sb;
-          const std::ptrdiff_t fs_b = at.fs_b;
-          const bool normal = at.normal;
-          const double* ub = at.ub;
-          const double* qb = at.qb;
-          const std::ptrdiff_t pb = normal ? 0 : at.lb->index(f);
-          const std::ptrdiff_t lbs_a = at.lbs_a;
-          const std::ptrdiff_t lbs_b = at.lbs_b;
-          const std::ptrdiff_t cs_b = at.cs_b;
-          const double rho_area_half_b = at.rho_area_half_b;
-          const double mu_area_over_h_b = at.mu_area_over_h_b;
-          const bool lower_row = !periodic[sb] && f[sb] == 0;
-          const bool upper_row = !periodic[sb] && f[sb] == g.cells[sb] - 1;
-          for (int side = -1; side <= 1; side += 2) {
-            const std::ptrdiff_t nb = p + side * fs_b;
-            double mass_flux = 0.0;  // outward through this face of the momentum cell, kg/s
-            double conductance = 0.0;
-            bool on_boundary = false;
-            if (normal) {
-              const std::ptrdiff_t cell = side > 0 ? c : cw;
-              mass_flux = side * rho_area_half_a * (qa[p] + qa[nb]);
-              conductance = eps_n[cell] * mu_area_over_h_a;
-              const double normal_gradient = side * (ua[nb] - ua[p]) * inv_h[sa];
-              b += side * conductance * h_a * (normal_gradient - (2.0 / 3.0) * divergence[cell]);
-            } else {
-              const std::ptrdiff_t fb = side > 0 ? pb + lbs_b : pb;  // b-faces of the cells beside the edge
-              mass_flux = side * rho_area_half_b * (qb[fb - lbs_a] + qb[fb]);
-              const double eps_edge =
-                  0.25 * (eps_n[cw] + eps_n[c] + eps_n[cw + side * cs_b] + eps_n[c + side * cs_b]);
-              conductance = eps_edge * mu_area_over_h_b;
-              b += side * conductance * at.h_b * (ub[fb] - ub[fb - lbs_a]) * inv_h[sa];
-              on_boundary = side < 0 ? lower_row : upper_row;
-            }
-            if (!s.include_convection) mass_flux = 0.0;
-            a_p += conductance + std::max(mass_flux, 0.0);
-            const double u_n = ua[nb];
-            neighbours += (conductance + std::max(-mass_flux, 0.0)) * u_n;
-            if (mass_flux != 0.0 && (tvd || on_boundary)) {
-              const double upwind = mass_flux > 0.0 ? u_p : u_n;
-              double high_order = upwind;
-              if (on_boundary) {
-                high_order = 0.5 * (u_p + u_n);  // the boundary value itself
-              } else {
-                high_order = mass_flux > 0.0 ? tvd_value(s.convection, ua[p - side * fs_b], u_p, u_n)
-                                             : tvd_value(s.convection, ua[nb + side * fs_b], u_n, u_p);
-              }
-              b -= mass_flux * (high_order - upwind);  // deferred correction
-            }
-          }
-        }
-        const double pressure_force = -eps_face_n[p] * area_a * (pressure[c] - pressure[cw]);
-        a_p_out[p] = a_p;
-        star[p] = (neighbours + b + pressure_force) / a_p;
-        if (!std::isfinite(star[p]))
+      const std::vector<double>& ua = u[a].values();
+      std::copy(ua.begin(), ua.end(), w.u_star[a].values().begin());
+      mi.axis = a;
+      mi.faces = w.unknown[sa];
+      mi.face_porosity = w.eps_face_new[a].values().data();
+      mi.diagonal_base = w.diagonal_base[a].values().data();
+      mi.source_base = w.source_base[a].values().data();
+      mi.predicted = w.u_star[a].values().data();
+      mi.diagonal = w.a_p[a].values().data();
+      if (!detail::predict_momentum(mi, 0, detail::momentum_rows(mi))) {
+        const auto [first, last] = w.unknown[sa];
+        for_each_face(g, a, first, last, [&](const Index3& f) {
+          if (std::isfinite(w.u_star[a](f))) return;
           throw Error(fmt::format("gas velocity u_{} is not finite in the momentum predictor", axis_letter(a)),
                       fmt::format("t = {:.9g} s, outer iteration {}, face {} normal to {} (beta = {:.3g})", t_new,
-                                  outer + 1, cell_text(f), axis_letter(a), beta),
+                                  outer + 1, cell_text(f), axis_letter(a), coupling.drag ? (*coupling.drag)[a](f) : 0.0),
                       "reduce the time step; check the drag and porosity fields", ErrorKind::diverged);
-      });
+        });
+      }
     }
 
     // Pressure-correction matrix, once per step: sum_f eps_f A d_f (p'_P - p'_nb), d = eps_f A / a_P.
