@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
@@ -91,6 +92,7 @@ void GasSolverSettings::validate() const {
   if (!(outer_tolerance > 0.0)) bad("outer tolerance must be > 0", "use e.g. 1e-6");
   if (!(pressure_tolerance > 0.0 && pressure_tolerance < 1.0)) bad("pressure tolerance must be in (0, 1)", "use e.g. 1e-10");
   if (max_pressure_iterations < 1) bad("pressure solver needs at least one iteration", "use e.g. 1000");
+  if (threads < 1 || threads > 1024) bad(fmt::format("gas solver threads = {} outside [1, 1024]", threads), "use 1 (the default) or the number of idle cores");
 }
 
 GasState make_gas_state(const Grid& grid, double pressure) {
@@ -128,6 +130,7 @@ struct GasSolver::Workspace {
   // row) and, for the residual check, its diagonal and off-diagonal entries in row numbering.
   BandedCholesky band;
   std::vector<std::size_t> band_position;
+  bool band_identity = false;  // band_position[r] == r for every r
   Eigen::VectorXd band_rhs, diagonal;
   struct Coupling {
     Eigen::Index r, q;
@@ -190,6 +193,8 @@ GasSolver::GasSolver(const Grid& grid, const Boundaries& boundaries, const GasSo
                                                                                      : PressureSolver::lagged_ldlt;
     else
       w.band = BandedCholesky(grid_.cell_count(), bandwidth);
+    w.band_identity = !w.band_position.empty();
+    for (std::size_t r = 0; r < w.band_position.size(); ++r) w.band_identity = w.band_identity && w.band_position[r] == r;
   }
   w.eps_old = make_cell_field(grid_, 1.0);
   w.eps_new = make_cell_field(grid_, 1.0);
@@ -349,6 +354,62 @@ Index3 wrap(const Grid& grid, const Boundaries& bc, Index3 c) {
 
 }  // namespace
 
+namespace {
+
+// The rows (x fastest, contiguous in every field) of the index box [first, last] (inclusive),
+// numbered 0 .. count - 1 with y faster than z: the unit of work of the solver's loops.
+struct Rows {
+  Index3 first{0, 0, 0};
+  int length = 0, per_plane = 0, count = 0;
+  Rows(const Index3& lo, const Index3& hi)
+      : first(lo),
+        length(std::max(0, hi[0] - lo[0] + 1)),
+        per_plane(std::max(0, hi[1] - lo[1] + 1)),
+        count(length > 0 ? per_plane * std::max(0, hi[2] - lo[2] + 1) : 0) {}
+  Index3 start(int row) const { return {first[0], first[1] + row % per_plane, first[2] + row / per_plane}; }
+};
+
+// Interior cells: [0, n - 1] along every axis.
+Rows cell_rows(const Grid& g) { return Rows({0, 0, 0}, {g.cells[0] - 1, g.cells[1] - 1, g.cells[2] - 1}); }
+
+// The residual of the discrete continuity equation (1) per interior cell of the rows
+// [row_begin, row_end), m3/s, into residual[row_of(cell)]:
+// V (eps_new - eps_old)/dt + sum over faces of eps_f u.n A, with eps_f the face porosities.
+void continuity_rows(const Grid& g, const Field& eps_new, const Field& eps_old, const FaceField& eps_face,
+                     const FaceField& u, double dt, int row_begin, int row_end, double sign, double* residual) {
+  const Rows rows = cell_rows(g);
+  const double volume = g.cell_volume();
+  const double* en = eps_new.values().data();
+  const double* eo = eps_old.values().data();
+  const Layout& lc = eps_new.layout();
+  for (int row = row_begin; row < row_end; ++row) {
+    const Index3 c0 = rows.start(row);
+    const std::ptrdiff_t pc = lc.index(c0);
+    const std::ptrdiff_t out = c0[0] + static_cast<std::ptrdiff_t>(g.cells[0]) * (c0[1] + static_cast<std::ptrdiff_t>(g.cells[1]) * c0[2]);
+    std::array<const double*, 3> uf{}, ef{};
+    std::array<std::ptrdiff_t, 3> up{};
+    for (int a = 0; a < 3; ++a) {
+      const auto sa = static_cast<std::size_t>(a);
+      const Layout& la = u[a].layout();
+      uf[sa] = u[a].values().data() + la.index(c0);
+      ef[sa] = eps_face[a].values().data() + la.index(c0);
+      up[sa] = la.stride[sa];
+    }
+    const bool y_active = g.is_active(1);
+    const double ax = g.face_area(0), ay = g.face_area(1), az = g.face_area(2);
+#pragma omp simd
+    for (int i = 0; i < rows.length; ++i) {
+      double r = volume * (en[pc + i] - eo[pc + i]) / dt;
+      r += ax * (ef[0][i + up[0]] * uf[0][i + up[0]] - ef[0][i] * uf[0][i]);
+      if (y_active) r += ay * (ef[1][i + up[1]] * uf[1][i + up[1]] - ef[1][i] * uf[1][i]);
+      r += az * (ef[2][i + up[2]] * uf[2][i + up[2]] - ef[2][i] * uf[2][i]);
+      residual[out + i] = sign * r;
+    }
+  }
+}
+
+}  // namespace
+
 Field GasSolver::continuity_residual(const GasState& state, const PhaseCoupling& coupling, double dt) const {
   Field eps_old = make_cell_field(grid_, 1.0);
   Field eps_new = make_cell_field(grid_, 1.0);
@@ -446,43 +507,10 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
   double last_change = 0.0;
 
   for (int outer = 0; outer < s.max_outer_iterations; ++outer) {
-    // Volume fluxes eps_f u of the current iterate.
-    for (int a = 0; a < 3; ++a) {
-      if (!g.is_active(a)) continue;
-      const Layout& lay = w.flux[a].layout();
-      Index3 lo = lay.lo, hi = lay.hi;
-      lo[static_cast<std::size_t>(a)] += 1;
-      hi[static_cast<std::size_t>(a)] -= 1;
-      for (int k = lo[2]; k < hi[2]; ++k)
-        for (int j = lo[1]; j < hi[1]; ++j)
-          for (int i = lo[0]; i < hi[0]; ++i) {
-            const Index3 f{i, j, k};
-            w.flux[a](f) = w.eps_face_new[a](f) * u[a](f);
-          }
-    }
-
-    // Divergence of the current iterate at cell centres (for the -2/3 mu div u I part of the stress).
-    {
-      const Layout& lc = w.divergence.layout();
-      Index3 lo = lc.lo, hi = lc.hi;
-      for (int a = 0; a < 3; ++a)
-        if (g.is_active(a)) {
-          lo[static_cast<std::size_t>(a)] += 1;
-          hi[static_cast<std::size_t>(a)] -= 1;
-        }
-      for (int k = lo[2]; k < hi[2]; ++k)
-        for (int j = lo[1]; j < hi[1]; ++j)
-          for (int i = lo[0]; i < hi[0]; ++i) {
-            const Index3 c{i, j, k};
-            double divergence = 0.0;
-            for (int a = 0; a < 3; ++a)
-              if (g.is_active(a)) divergence += (u[a](c + unit_index(a)) - u[a](c)) / g.h(a);
-            w.divergence(c) = divergence;
-          }
-    }
-
-    // Momentum predictor of every unknown face (Jacobi update from the latest iterate),
-    // fluid/momentum_predictor.hpp.
+    // Volume fluxes eps_f u and the divergence (for the -2/3 mu div u I part of the stress) of the
+    // current iterate, then the momentum predictor of every unknown face (Jacobi update from the
+    // latest iterate, fluid/momentum_predictor.hpp). Rows split over the threads; every element
+    // is computed by the same arithmetic whatever the thread count.
     detail::MomentumInputs mi;
     mi.dimension = g.dimension;
     mi.cells = g.cells;
@@ -503,28 +531,101 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
       mi.spacing[sa] = g.h(a);
       mi.area[sa] = g.face_area(a);
     }
+    std::array<detail::MomentumInputs, 3> component{mi, mi, mi};
+    std::array<Rows, 3> flux_rows{Rows({0, 0, 0}, {-1, -1, -1}), Rows({0, 0, 0}, {-1, -1, -1}), Rows({0, 0, 0}, {-1, -1, -1})};
+    std::array<int, 3> predictor_rows{};
     for (int a = 0; a < 3; ++a) {
       if (!g.is_active(a)) continue;
       const auto sa = static_cast<std::size_t>(a);
-      const std::vector<double>& ua = u[a].values();
-      std::copy(ua.begin(), ua.end(), w.u_star[a].values().begin());
-      mi.axis = a;
-      mi.faces = w.unknown[sa];
-      mi.face_porosity = w.eps_face_new[a].values().data();
-      mi.diagonal_base = w.diagonal_base[a].values().data();
-      mi.source_base = w.source_base[a].values().data();
-      mi.predicted = w.u_star[a].values().data();
-      mi.diagonal = w.a_p[a].values().data();
-      if (!detail::predict_momentum(mi, 0, detail::momentum_rows(mi))) {
-        const auto [first, last] = w.unknown[sa];
-        for_each_face(g, a, first, last, [&](const Index3& f) {
-          if (std::isfinite(w.u_star[a](f))) return;
-          throw Error(fmt::format("gas velocity u_{} is not finite in the momentum predictor", axis_letter(a)),
-                      fmt::format("t = {:.9g} s, outer iteration {}, face {} normal to {} (beta = {:.3g})", t_new,
-                                  outer + 1, cell_text(f), axis_letter(a), coupling.drag ? (*coupling.drag)[a](f) : 0.0),
-                      "reduce the time step; check the drag and porosity fields", ErrorKind::diverged);
-        });
+      detail::MomentumInputs& m = component[sa];
+      m.axis = a;
+      m.faces = w.unknown[sa];
+      m.face_porosity = w.eps_face_new[a].values().data();
+      m.diagonal_base = w.diagonal_base[a].values().data();
+      m.source_base = w.source_base[a].values().data();
+      m.predicted = w.u_star[a].values().data();
+      m.diagonal = w.a_p[a].values().data();
+      predictor_rows[sa] = detail::momentum_rows(m);
+      const Layout& lay = w.flux[a].layout();
+      Index3 lo = lay.lo, hi{lay.hi[0] - 1, lay.hi[1] - 1, lay.hi[2] - 1};
+      lo[sa] += 1;
+      hi[sa] -= 1;
+      flux_rows[sa] = Rows(lo, hi);
+    }
+    const Layout& cells_layout = w.divergence.layout();
+    Index3 div_lo = cells_layout.lo, div_hi{cells_layout.hi[0] - 1, cells_layout.hi[1] - 1, cells_layout.hi[2] - 1};
+    for (int a = 0; a < 3; ++a)
+      if (g.is_active(a)) {
+        div_lo[static_cast<std::size_t>(a)] += 1;
+        div_hi[static_cast<std::size_t>(a)] -= 1;
       }
+    const Rows div_rows(div_lo, div_hi);
+    std::array<int, 3> predictor_ok{1, 1, 1};
+#pragma omp parallel num_threads(s.threads) if (s.threads > 1)
+    {
+      for (int a = 0; a < 3; ++a) {
+        if (!g.is_active(a)) continue;
+        const auto sa = static_cast<std::size_t>(a);
+        const Rows& rows = flux_rows[sa];
+        const Layout& lay = w.flux[a].layout();
+        const double* eps_face = w.eps_face_new[a].values().data();
+        const double* ua = u[a].values().data();
+        double* flux = w.flux[a].values().data();
+#pragma omp for schedule(static) nowait
+        for (int row = 0; row < rows.count; ++row) {
+          const std::ptrdiff_t p = lay.index(rows.start(row));
+#pragma omp simd
+          for (int i = 0; i < rows.length; ++i) flux[p + i] = eps_face[p + i] * ua[p + i];
+        }
+#pragma omp single nowait
+        std::copy(u[a].values().begin(), u[a].values().end(), w.u_star[a].values().begin());
+      }
+      {
+        const bool y_active = g.is_active(1);
+        const double hx = g.h(0), hy = g.h(1), hz = g.h(2);
+        double* divergence = w.divergence.values().data();
+#pragma omp for schedule(static)
+        for (int row = 0; row < div_rows.count; ++row) {
+          const Index3 c0 = div_rows.start(row);
+          const std::ptrdiff_t pc = cells_layout.index(c0);
+          const double* ux = u[0].values().data() + u[0].layout().index(c0);
+          const double* uy = u[1].values().data() + u[1].layout().index(c0);
+          const double* uz = u[2].values().data() + u[2].layout().index(c0);
+          const std::ptrdiff_t sy = u[1].layout().stride[1], sz = u[2].layout().stride[2];
+#pragma omp simd
+          for (int i = 0; i < div_rows.length; ++i) {
+            double d = 0.0;
+            d += (ux[i + 1] - ux[i]) / hx;
+            if (y_active) d += (uy[i + sy] - uy[i]) / hy;
+            d += (uz[i + sz] - uz[i]) / hz;
+            divergence[pc + i] = d;
+          }
+        }  // implicit barrier: fluxes, divergence and the copies u* = u are complete
+      }
+      for (int a = 0; a < 3; ++a) {
+        if (!g.is_active(a)) continue;
+        const auto sa = static_cast<std::size_t>(a);
+        const int n_rows = predictor_rows[sa];
+        const int team = omp_get_num_threads(), me = omp_get_thread_num();
+        // static blocks of rows, as schedule(static) would give
+        const int begin = static_cast<int>(static_cast<long>(n_rows) * me / team);
+        const int end = static_cast<int>(static_cast<long>(n_rows) * (me + 1) / team);
+        if (!detail::predict_momentum(component[sa], begin, end)) {
+#pragma omp atomic write
+          predictor_ok[sa] = 0;
+        }
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (predictor_ok[static_cast<std::size_t>(a)] != 0) continue;
+      const auto [first, last] = w.unknown[static_cast<std::size_t>(a)];
+      for_each_face(g, a, first, last, [&](const Index3& f) {
+        if (std::isfinite(w.u_star[a](f))) return;
+        throw Error(fmt::format("gas velocity u_{} is not finite in the momentum predictor", axis_letter(a)),
+                    fmt::format("t = {:.9g} s, outer iteration {}, face {} normal to {} (beta = {:.3g})", t_new,
+                                outer + 1, cell_text(f), axis_letter(a), coupling.drag ? (*coupling.drag)[a](f) : 0.0),
+                    "reduce the time step; check the drag and porosity fields", ErrorKind::diverged);
+      });
     }
 
     // Pressure-correction matrix, once per step: sum_f eps_f A d_f (p'_P - p'_nb), d = eps_f A / a_P.
@@ -653,16 +754,17 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
 
     // Continuity residual of the predictor: the right-hand side -R.
     fill_velocity_ghosts(g, bc, eps_new.view(), w.u_star);  // boundary values and the periodic duplicate
-    for_each_cell(g, [&](const Index3& c) {
-      double r = volume * (eps_new(c) - eps_old(c)) / dt;
-      for (int a = 0; a < 3; ++a) {
-        if (!g.is_active(a)) continue;
-        const Index3 e = unit_index(a);
-        const auto face_eps = [&](const Index3& f) { return 0.5 * (eps_new(f - e) + eps_new(f)); };
-        r += g.face_area(a) * (face_eps(c + e) * w.u_star[a](c + e) - face_eps(c) * w.u_star[a](c));
+    {
+      const Rows rows = cell_rows(g);
+      double* rhs = w.rhs.data();
+#pragma omp parallel num_threads(s.threads) if (s.threads > 1)
+      {
+        const int team = omp_get_num_threads(), me = omp_get_thread_num();
+        const int begin = static_cast<int>(static_cast<long>(rows.count) * me / team);
+        const int end = static_cast<int>(static_cast<long>(rows.count) * (me + 1) / team);
+        continuity_rows(g, eps_new, eps_old, w.eps_face_new, w.u_star, dt, begin, end, -1.0, rhs);  // -R
       }
-      w.rhs[row_of(g, c)] = -r;
-    });
+    }
 
     int iterations = 0;
     double error = 0.0;
@@ -695,10 +797,15 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
             info = Eigen::NumericalIssue;
             break;
           }
-          for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])] = w.rhs[r];
-          w.band.solve({w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())},
-                       {w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())});
-          for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.solution[r] = w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])];
+          if (w.band_identity) {  // the band numbering is the natural one (z the slow axis)
+            w.band.solve({w.rhs.data(), static_cast<std::size_t>(w.rhs.size())},
+                         {w.solution.data(), static_cast<std::size_t>(w.solution.size())});
+          } else {
+            for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])] = w.rhs[r];
+            w.band.solve({w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())},
+                         {w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())});
+            for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.solution[r] = w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])];
+          }
           {
             Eigen::VectorXd& residual = w.band_rhs;  // A x - b with the stored entries
             residual = w.diagonal.cwiseProduct(w.solution) - w.rhs;
@@ -780,28 +887,67 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
                   ErrorKind::diverged);
     }
 
-    // Correct pressure and velocity.
-    for_each_cell(g, [&](const Index3& c) {
-      const double correction = w.solution[row_of(g, c)];
-      w.p_corr(c) = correction;
-      state.pressure(c) += correction;
-    });
-    fill_pressure_ghosts(g, bc, w.p_corr.view(), true);
-    fill_pressure_ghosts(g, bc, state.pressure.view());
+    // Correct pressure and velocity (rows split over the threads; the maxima do not depend on
+    // the thread count).
     double change = 0.0;
     double scale = inflow_scale;
-    for (int a = 0; a < 3; ++a) {
-      if (!g.is_active(a)) continue;
-      const Index3 ea = unit_index(a);
-      const auto [first, last] = w.unknown[static_cast<std::size_t>(a)];
-      Field& ua = u[a];
-      const Field& star = w.u_star[a];
-      for_each_face(g, a, first, last, [&](const Index3& f) {
-        const double corrected = star(f) - w.d_matrix[a](f) * (w.p_corr(f) - w.p_corr(f - ea));
-        change = std::max(change, std::abs(corrected - ua(f)));
-        scale = std::max(scale, std::abs(corrected));
-        ua(f) = corrected;
-      });
+    {
+      const Rows rows = cell_rows(g);
+      const Layout& lc = w.p_corr.layout();
+      const double* solution = w.solution.data();
+      double* p_corr = w.p_corr.values().data();
+      double* pressure = state.pressure.values().data();
+      std::array<Rows, 3> face_rows{Rows({0, 0, 0}, {-1, -1, -1}), Rows({0, 0, 0}, {-1, -1, -1}), Rows({0, 0, 0}, {-1, -1, -1})};
+      for (int a = 0; a < 3; ++a) {
+        if (!g.is_active(a)) continue;
+        const auto sa = static_cast<std::size_t>(a);
+        Index3 lo{0, 0, 0}, hi{g.cells[0] - 1, g.cells[1] - 1, g.cells[2] - 1};
+        lo[sa] = w.unknown[sa][0];
+        hi[sa] = w.unknown[sa][1];
+        face_rows[sa] = Rows(lo, hi);
+      }
+#pragma omp parallel num_threads(s.threads) if (s.threads > 1) reduction(max : change, scale)
+      {
+#pragma omp for schedule(static)
+        for (int row = 0; row < rows.count; ++row) {
+          const Index3 c0 = rows.start(row);
+          const std::ptrdiff_t pc = lc.index(c0);
+          const std::ptrdiff_t r0 = static_cast<std::ptrdiff_t>(g.cells[0]) * row;  // row_of(c0)
+#pragma omp simd
+          for (int i = 0; i < rows.length; ++i) {
+            p_corr[pc + i] = solution[r0 + i];
+            pressure[pc + i] += solution[r0 + i];
+          }
+        }
+#pragma omp single
+        {
+          fill_pressure_ghosts(g, bc, w.p_corr.view(), true);
+          fill_pressure_ghosts(g, bc, state.pressure.view());
+        }
+        for (int a = 0; a < 3; ++a) {
+          if (!g.is_active(a)) continue;
+          const auto sa = static_cast<std::size_t>(a);
+          const Rows& fr = face_rows[sa];
+          const Layout& la = u[a].layout();
+          double* ua = u[a].values().data();
+          const double* star = w.u_star[a].values().data();
+          const double* d = w.d_matrix[a].values().data();
+          const std::ptrdiff_t cs = lc.stride[sa];
+#pragma omp for schedule(static) nowait
+          for (int row = 0; row < fr.count; ++row) {
+            const Index3 f0 = fr.start(row);
+            const std::ptrdiff_t p = la.index(f0);
+            const std::ptrdiff_t c = lc.index(f0);
+#pragma omp simd reduction(max : change, scale)
+            for (int i = 0; i < fr.length; ++i) {
+              const double corrected = star[p + i] - d[p + i] * (p_corr[c + i] - p_corr[c + i - cs]);
+              change = std::max(change, std::abs(corrected - ua[p + i]));
+              scale = std::max(scale, std::abs(corrected));
+              ua[p + i] = corrected;
+            }
+          }
+        }
+      }
     }
     fill_velocity_ghosts(g, bc, eps_new.view(), u);
     report.outer_iterations = outer + 1;
@@ -840,17 +986,8 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
                 "reduce the time step or raise max_outer_iterations", ErrorKind::diverged);
 
   // Mass residual of the corrected field.
-  double mass = 0.0;
-  for_each_cell(g, [&](const Index3& c) {
-    double r = volume * (eps_new(c) - eps_old(c)) / dt;
-    for (int a = 0; a < 3; ++a) {
-      if (!g.is_active(a)) continue;
-      const Index3 e = unit_index(a);
-      const auto face_eps = [&](const Index3& f) { return 0.5 * (eps_new(f - e) + eps_new(f)); };
-      r += g.face_area(a) * (face_eps(c + e) * u[a](c + e) - face_eps(c) * u[a](c));
-    }
-    mass = std::max(mass, std::abs(r));
-  });
+  continuity_rows(g, eps_new, eps_old, w.eps_face_new, u, dt, 0, cell_rows(g).count, 1.0, w.rhs.data());
+  const double mass = w.rhs.size() > 0 ? w.rhs.cwiseAbs().maxCoeff() : 0.0;
   double min_area = 1e300;
   for (int a = 0; a < 3; ++a)
     if (g.is_active(a)) min_area = std::min(min_area, g.face_area(a));

@@ -65,6 +65,12 @@ struct GasSolverSettings {
   PressureSolver pressure_solver = PressureSolver::automatic;
   /// Throw a diverged Error when the outer iterations do not converge (else report only).
   bool fail_if_not_converged = true;
+  /// OpenMP threads for the flux, divergence, momentum-predictor, continuity-residual and
+  /// correction loops (one parallel region per phase, rows split in static blocks; every value is
+  /// computed by the same arithmetic and the maxima are exact, so the results are the same for any
+  /// count). The pressure factorisation and solves stay serial. 1 by default: on a machine whose
+  /// cores are busy a parallel region waits for a descheduled thread (bench/results/fluid.md).
+  int threads = 1;
 
   /// Throws an input Error on non-physical values.
   void validate() const;
