@@ -37,8 +37,9 @@ struct BedFixture {
 
   // dpm: the CFD-DEM paper case's gas settings (the solver's default tolerances, outer 1e-6 and
   // pressure 1e-10, and its gas step of 5 x 2e-5 s) instead of the benchmark's 1e-4, 1e-8, 2e-5 s.
-  static GasSolverSettings settings(PressureSolver solver, int outer, bool dpm) {
+  static GasSolverSettings settings(PressureSolver solver, int outer, bool dpm, int threads) {
     GasSolverSettings s;
+    s.threads = threads;
     s.density = ideal_gas_density(1e5, 293.15);
     s.viscosity = 1.8e-5;
     s.max_outer_iterations = outer;
@@ -50,9 +51,9 @@ struct BedFixture {
     return s;
   }
 
-  BedFixture(const Grid& g, PressureSolver pressure_solver, int outer, bool dpm = false)
+  BedFixture(const Grid& g, PressureSolver pressure_solver, int outer, bool dpm = false, int threads = 1)
       : grid(g),
-        solver(g, Boundaries::fluidized_bed(0.267 + 0.177), settings(pressure_solver, outer, dpm)),
+        solver(g, Boundaries::fluidized_bed(0.267 + 0.177), settings(pressure_solver, outer, dpm, threads)),
         state(make_gas_state(g)),
         eps_old(make_cell_field(g, 1.0)),
         eps_new(make_cell_field(g, 1.0)),
@@ -93,8 +94,8 @@ struct BedFixture {
   }
 };
 
-void run(benchmark::State& bench, const Grid& grid, PressureSolver solver, int outer, bool dpm = false) {
-  BedFixture bed(grid, solver, outer, dpm);
+void run(benchmark::State& bench, const Grid& grid, PressureSolver solver, int outer, bool dpm = false, int threads = 1) {
+  BedFixture bed(grid, solver, outer, dpm, threads);
   double linear = 0.0, total = 0.0, outer_sum = 0.0, pressure_sum = 0.0;
   for (auto _ : bench) {
     bench.PauseTiming();
@@ -175,6 +176,16 @@ BENCHMARK(PressureSystem2D)->ArgNames({"banded"})->Arg(0)->Arg(1)->Unit(benchmar
 void Step3DDpm(benchmark::State& s) {
   run(s, Grid::box(bed_2d, 10, 10, 60), static_cast<PressureSolver>(s.range(0)), 20, true);
 }
+
+// GasSolverSettings::threads = range(0) (default solver): wall time and the CPU time of all threads.
+void Step2DThreads(benchmark::State& s) {
+  run(s, Grid::planar(bed_2d, 20, 120), PressureSolver::automatic, 20, false, static_cast<int>(s.range(0)));
+}
+void Step3DDpmThreads(benchmark::State& s) {
+  run(s, Grid::box(bed_2d, 10, 10, 60), PressureSolver::automatic, 20, true, static_cast<int>(s.range(0)));
+}
+BENCHMARK(Step2DThreads)->ArgNames({"threads"})->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(Step3DDpmThreads)->ArgNames({"threads"})->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 // range(0): PressureSolver (0 auto, 1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded); range(1): max outer iterations.
 BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);

@@ -33,63 +33,81 @@ template <ConvectionScheme S>
   }
 }
 
-// What one row needs, with the strides of the component's own layout (face), of the cells, and
-// of each other component's layout.
-struct Strides {
-  std::array<std::ptrdiff_t, 3> face{}, cell{};
-  std::array<std::array<std::ptrdiff_t, 3>, 3> other{};  // other[b][axis]
+// What the row loop reads, as plain pointers, strides and constants (copied into registers:
+// nothing the loop stores can alias them, so that it vectorises). Strides: face[d] of component
+// a's layout, cell[d] of the cells, other_a[b] / other_b[b] of component b's layout along a / b.
+struct Kernel {
+  std::array<const double*, 3> u{}, q{};
+  const double* eps = nullptr;
+  const double* divergence = nullptr;
+  std::array<std::ptrdiff_t, 3> face{}, cell{}, other_a{}, other_b{};
+  std::array<double, 3> h{}, inv_h{}, half_rho_area{}, mu_area_over_h{};
+  double viscosity = 0.0;
+  bool convection = true;
 };
 
 // The contribution of the momentum-cell face on side `Side` along axis B to a_P, sum a_nb u_nb
 // and b, for the face at p (cells c above, cw below) of component A. `pb` is the index of the
-// same (i, j, k) in component B's layout; `on_boundary`: the neighbour along B is a boundary
-// value (tangential walls, inlet), where the convected value is that boundary value.
+// same (i, j, k) in component B's layout; on the row `coordinate == wall_row` along B the
+// neighbour is a boundary value (tangential walls, inlet), which is then the convected value.
+// a_P, b and sum a_nb u_nb of one face, passed by value (no address taken in the simd loop, so
+// that they stay in vector registers).
+struct Sums {
+  double a_p, b, neighbours;
+};
+
 template <int A, int B, int Side, ConvectionScheme S>
-[[gnu::always_inline]] inline void add_side(const MomentumInputs& in, const Strides& st, std::ptrdiff_t p,
-                                            std::ptrdiff_t c, std::ptrdiff_t cw, std::ptrdiff_t pb, bool on_boundary,
-                                            double u_p, double& a_p, double& b, double& neighbours) {
+[[gnu::always_inline]] inline Sums add_side(const Kernel& k, std::ptrdiff_t p, std::ptrdiff_t c, std::ptrdiff_t cw,
+                                            std::ptrdiff_t pb, std::ptrdiff_t coordinate, std::ptrdiff_t wall_row,
+                                            double u_p, Sums sums) {
+  double a_p = sums.a_p, b = sums.b, neighbours = sums.neighbours;
   constexpr double side = Side;
-  const double* ua = in.velocity[A];
-  const double* eps = in.porosity;
-  const std::ptrdiff_t fs_b = st.face[B];
+  const double* ua = k.u[A];
+  const double* eps = k.eps;
+  const std::ptrdiff_t fs_b = k.face[B];
   const std::ptrdiff_t nb = p + Side * fs_b;
-  const double inv_h_a = 1.0 / in.spacing[A];
+  const double inv_h_a = k.inv_h[A];
   double mass_flux = 0.0;  // outward through this face of the momentum cell, kg/s
   double conductance = 0.0;
   if constexpr (A == B) {
-    const double* qa = in.flux[A];
+    const double* qa = k.q[A];
     const std::ptrdiff_t cell = Side > 0 ? c : cw;
-    mass_flux = side * (0.5 * in.density * in.area[A]) * (qa[p] + qa[nb]);
-    conductance = eps[cell] * (in.viscosity * in.area[A] * inv_h_a);
+    mass_flux = side * k.half_rho_area[A] * (qa[p] + qa[nb]);
+    conductance = eps[cell] * k.mu_area_over_h[A];
     const double normal_gradient = side * (ua[nb] - ua[p]) * inv_h_a;
-    b += side * conductance * in.spacing[A] * (normal_gradient - (2.0 / 3.0) * in.divergence[cell]);
+    b += side * conductance * k.h[A] * (normal_gradient - (2.0 / 3.0) * k.divergence[cell]);
   } else {
-    const double* ub = in.velocity[B];
-    const double* qb = in.flux[B];
-    const std::ptrdiff_t lbs_a = st.other[B][A];
-    const std::ptrdiff_t fb = Side > 0 ? pb + st.other[B][B] : pb;  // b-faces of the cells beside the edge
-    mass_flux = side * (0.5 * in.density * in.area[B]) * (qb[fb - lbs_a] + qb[fb]);
-    const std::ptrdiff_t cs_b = Side * st.cell[B];
+    const double* ub = k.u[B];
+    const double* qb = k.q[B];
+    const std::ptrdiff_t lbs_a = k.other_a[B];
+    const std::ptrdiff_t fb = Side > 0 ? pb + k.other_b[B] : pb;  // b-faces of the cells beside the edge
+    mass_flux = side * k.half_rho_area[B] * (qb[fb - lbs_a] + qb[fb]);
+    const std::ptrdiff_t cs_b = Side * k.cell[B];
     const double eps_edge = 0.25 * (eps[cw] + eps[c] + eps[cw + cs_b] + eps[c + cs_b]);
-    conductance = eps_edge * (in.viscosity * in.area[B] * (1.0 / in.spacing[B]));
-    b += side * conductance * in.spacing[B] * (ub[fb] - ub[fb - lbs_a]) * inv_h_a;
+    conductance = eps_edge * k.mu_area_over_h[B];
+    b += side * conductance * k.h[B] * (ub[fb] - ub[fb - lbs_a]) * inv_h_a;
   }
-  mass_flux = in.convection ? mass_flux : 0.0;
+  mass_flux = k.convection ? mass_flux : 0.0;
   a_p += conductance + std::max(mass_flux, 0.0);
   const double u_n = ua[nb];
   neighbours += (conductance + std::max(-mass_flux, 0.0)) * u_n;
   constexpr bool tvd = S != ConvectionScheme::upwind;
   if constexpr (tvd || A != B) {
     const bool outflow = mass_flux > 0.0;
+    const double far_behind = ua[p - Side * fs_b];  // both loaded: no conditional load in the loop
+    const double far_ahead = ua[nb + Side * fs_b];
     const double upwind = outflow ? u_p : u_n;
-    const double far = outflow ? ua[p - Side * fs_b] : ua[nb + Side * fs_b];
+    const double far = outflow ? far_behind : far_ahead;
     const double downwind = outflow ? u_n : u_p;
-    const bool boundary_value = A != B && on_boundary;  // the normal neighbour is never a boundary value
+    // the tangential neighbour is a boundary value (wall, inlet) on the wall row (-1: none); the
+    // normal neighbour never is
+    const bool boundary_value = A != B && coordinate == wall_row;
     const double high_order = boundary_value ? 0.5 * (u_p + u_n) : tvd_value<S>(far, upwind, downwind);
     const bool corrected = mass_flux != 0.0 && (tvd || boundary_value);
     const double correction = mass_flux * (high_order - upwind);
     b -= corrected ? correction : 0.0;  // deferred correction
   }
+  return {a_p, b, neighbours};
 }
 
 struct RowRange {
@@ -105,15 +123,25 @@ RowRange row_range(const MomentumInputs& in) {
 
 template <int Dim, int A, ConvectionScheme S>
 bool predict_rows(const MomentumInputs& in, int row_begin, int row_end) {
-  Strides st;
+  Kernel k;
   for (std::size_t d = 0; d < 3; ++d) {
-    st.face[d] = in.face_layout[static_cast<std::size_t>(A)].stride[d];
-    st.cell[d] = in.cell_layout.stride[d];
-    for (std::size_t e = 0; e < 3; ++e) st.other[d][e] = in.face_layout[d].stride[e];
+    k.u[d] = in.velocity[d];
+    k.q[d] = in.flux[d];
+    k.face[d] = in.face_layout[static_cast<std::size_t>(A)].stride[d];
+    k.cell[d] = in.cell_layout.stride[d];
+    k.other_a[d] = in.face_layout[d].stride[static_cast<std::size_t>(A)];
+    k.other_b[d] = in.face_layout[d].stride[d];
+    k.h[d] = in.spacing[d];
+    k.inv_h[d] = 1.0 / in.spacing[d];
+    k.half_rho_area[d] = 0.5 * in.density * in.area[d];
+    k.mu_area_over_h[d] = in.viscosity * in.area[d] * k.inv_h[d];
   }
+  k.eps = in.porosity;
+  k.divergence = in.divergence;
+  k.convection = in.convection;
   const RowRange range = row_range(in);
   const int nj = range.hi[1] - range.lo[1] + 1;
-  const int length = range.hi[0] - range.lo[0] + 1;
+  const std::ptrdiff_t length = range.hi[0] - range.lo[0] + 1;
   const Layout& la = in.face_layout[static_cast<std::size_t>(A)];
   const double* ua = in.velocity[A];
   const double* face_eps = in.face_porosity;
@@ -123,47 +151,49 @@ bool predict_rows(const MomentumInputs& in, int row_begin, int row_end) {
   double* predicted = in.predicted;
   double* diagonal = in.diagonal;
   const double area_a = in.area[A];
-  const std::ptrdiff_t cs_a = st.cell[A];
-  // x walls: the first and last cell of a row (tangential components only, A != 0)
-  const bool x_walls = !in.periodic[0];
-  const int last_x = in.cells[0] - 1;
-  double bad = 0.0;
+  const std::ptrdiff_t cs_a = k.cell[A];
+  // the rows against the walls (or inlet) of each axis: 0 and n - 1, none (-1) if periodic
+  std::array<std::ptrdiff_t, 3> lower_wall{}, upper_wall{};
+  for (std::size_t d = 0; d < 3; ++d) {
+    lower_wall[d] = in.periodic[d] ? -1 : 0;
+    upper_wall[d] = in.periodic[d] ? -1 : in.cells[d] - 1;
+  }
+  int finite = 1;
   for (int row = row_begin; row < row_end; ++row) {
     const Index3 f0{range.lo[0], range.lo[1] + row % nj, range.lo[2] + row / nj};
     const std::ptrdiff_t p0 = la.index(f0);
+    const std::ptrdiff_t x0 = f0[0];
     const std::ptrdiff_t c0 = in.cell_layout.index(f0);
     const std::ptrdiff_t pb0_x = in.face_layout[0].index(f0);
     const std::ptrdiff_t pb0_y = in.face_layout[1].index(f0);
     const std::ptrdiff_t pb0_z = in.face_layout[2].index(f0);
-    // y and z walls: the whole row lies against them (tangential components only)
-    const bool y_lower = !in.periodic[1] && f0[1] == 0, y_upper = !in.periodic[1] && f0[1] == in.cells[1] - 1;
-    const bool z_lower = !in.periodic[2] && f0[2] == 0, z_upper = !in.periodic[2] && f0[2] == in.cells[2] - 1;
-#pragma omp simd reduction(+ : bad)
-    for (int i = 0; i < length; ++i) {
+    const std::ptrdiff_t y = f0[1], z = f0[2];
+    // ivdep, not omp simd: OpenMP would privatise the per-face sums into per-lane arrays before
+    // inlining, which stops the vectoriser; the faces of a row are independent.
+#pragma GCC ivdep
+    for (std::ptrdiff_t i = 0; i < length; ++i) {
       const std::ptrdiff_t p = p0 + i;
       const std::ptrdiff_t c = c0 + i;  // the cell on the upper side of face p
       const std::ptrdiff_t cw = c - cs_a;  // the cell on its lower side
       const double u_p = ua[p];
-      double a_p = diagonal_base[p];
-      double b = source_base[p];
-      double neighbours = 0.0;
-      const bool x_lower = x_walls && f0[0] + i == 0, x_upper = x_walls && f0[0] + i == last_x;
-      add_side<A, 0, -1, S>(in, st, p, c, cw, pb0_x + i, x_lower, u_p, a_p, b, neighbours);
-      add_side<A, 0, 1, S>(in, st, p, c, cw, pb0_x + i, x_upper, u_p, a_p, b, neighbours);
+      Sums sums{diagonal_base[p], source_base[p], 0.0};
+      const std::ptrdiff_t x = x0 + i;
+      sums = add_side<A, 0, -1, S>(k, p, c, cw, pb0_x + i, x, lower_wall[0], u_p, sums);
+      sums = add_side<A, 0, 1, S>(k, p, c, cw, pb0_x + i, x, upper_wall[0], u_p, sums);
       if constexpr (Dim == 3) {
-        add_side<A, 1, -1, S>(in, st, p, c, cw, pb0_y + i, y_lower, u_p, a_p, b, neighbours);
-        add_side<A, 1, 1, S>(in, st, p, c, cw, pb0_y + i, y_upper, u_p, a_p, b, neighbours);
+        sums = add_side<A, 1, -1, S>(k, p, c, cw, pb0_y + i, y, lower_wall[1], u_p, sums);
+        sums = add_side<A, 1, 1, S>(k, p, c, cw, pb0_y + i, y, upper_wall[1], u_p, sums);
       }
-      add_side<A, 2, -1, S>(in, st, p, c, cw, pb0_z + i, z_lower, u_p, a_p, b, neighbours);
-      add_side<A, 2, 1, S>(in, st, p, c, cw, pb0_z + i, z_upper, u_p, a_p, b, neighbours);
+      sums = add_side<A, 2, -1, S>(k, p, c, cw, pb0_z + i, z, lower_wall[2], u_p, sums);
+      sums = add_side<A, 2, 1, S>(k, p, c, cw, pb0_z + i, z, upper_wall[2], u_p, sums);
       const double pressure_force = -face_eps[p] * area_a * (pressure[c] - pressure[cw]);
-      const double value = (neighbours + b + pressure_force) / a_p;
-      diagonal[p] = a_p;
+      const double value = (sums.neighbours + sums.b + pressure_force) / sums.a_p;
+      diagonal[p] = sums.a_p;
       predicted[p] = value;
-      bad += value - value;  // NaN if some value is not finite
     }
+    for (std::ptrdiff_t i = 0; i < length; ++i) finite &= static_cast<int>(std::isfinite(predicted[p0 + i]));
   }
-  return bad == 0.0;
+  return finite != 0;
 }
 
 template <int Dim, int A>
