@@ -38,9 +38,12 @@ bool BandedCholesky::factorize() {
     double* __restrict col = base + j * stride_;  // col[t] = A(j + 1 + t, j)
 #pragma omp simd
     for (std::size_t t = 0; t < width_; ++t) col[t] *= inv;
+    // Column j of L is final: copy it into the rows of L (a sliding window of b rows, in cache,
+    // rather than a pass over the whole factor afterwards).
+    const std::size_t m = std::min(b_, n_ - 1 - j);
+    for (std::size_t t = 0; t < m; ++t) rows_[(j + 1 + t) * width_ + (width_ - 1 - t)] = col[t];
     // Rank-one update of the trailing band with L(j + k, j) = col[k - 1]:
     // A(j + k + 1 + t, j + k) -= L(j + k + 1 + t, j) L(j + k, j) = col[k + t] col[k - 1].
-    const std::size_t m = std::min(b_, n_ - 1 - j);
     for (std::size_t k = 1; k <= m; ++k) {
       const double l_k = col[k - 1];
       if (l_k == 0.0) continue;
@@ -51,11 +54,6 @@ bool BandedCholesky::factorize() {
 #pragma omp simd
       for (std::size_t t = 0; t < length; ++t) target[t] -= source[t] * l_k;
     }
-  }
-  for (std::size_t k = 0; k < n_; ++k) {  // rows_ from the columns
-    const double* col = base + k * stride_;
-    const std::size_t m = std::min(b_, n_ - 1 - k);
-    for (std::size_t t = 0; t < m; ++t) rows_[(k + 1 + t) * width_ + (width_ - 1 - t)] = col[t];
   }
   factorized_ = true;
   return true;

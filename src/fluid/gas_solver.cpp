@@ -386,24 +386,34 @@ void continuity_rows(const Grid& g, const Field& eps_new, const Field& eps_old, 
     const Index3 c0 = rows.start(row);
     const std::ptrdiff_t pc = lc.index(c0);
     const std::ptrdiff_t out = c0[0] + static_cast<std::ptrdiff_t>(g.cells[0]) * (c0[1] + static_cast<std::ptrdiff_t>(g.cells[1]) * c0[2]);
-    std::array<const double*, 3> uf{}, ef{};
-    std::array<std::ptrdiff_t, 3> up{};
-    for (int a = 0; a < 3; ++a) {
-      const auto sa = static_cast<std::size_t>(a);
-      const Layout& la = u[a].layout();
-      uf[sa] = u[a].values().data() + la.index(c0);
-      ef[sa] = eps_face[a].values().data() + la.index(c0);
-      up[sa] = la.stride[sa];
-    }
-    const bool y_active = g.is_active(1);
+    // the faces below (index 0) and above (index + stride) each cell of the row, per axis
+    const auto at = [&](const Field& f) { return f.values().data() + f.layout().index(c0); };
+    const double* __restrict ux = at(u[0]);
+    const double* __restrict uy = at(u[1]);
+    const double* __restrict uz = at(u[2]);
+    const double* __restrict ex = at(eps_face[0]);
+    const double* __restrict ey = at(eps_face[1]);
+    const double* __restrict ez = at(eps_face[2]);
+    const std::ptrdiff_t sy = u[1].layout().stride[1], sz = u[2].layout().stride[2];
+    const double* __restrict new_eps = en + pc;
+    const double* __restrict old_eps = eo + pc;
+    double* __restrict res = residual + out;
     const double ax = g.face_area(0), ay = g.face_area(1), az = g.face_area(2);
-#pragma omp simd
-    for (int i = 0; i < rows.length; ++i) {
-      double r = volume * (en[pc + i] - eo[pc + i]) / dt;
-      r += ax * (ef[0][i + up[0]] * uf[0][i + up[0]] - ef[0][i] * uf[0][i]);
-      if (y_active) r += ay * (ef[1][i + up[1]] * uf[1][i + up[1]] - ef[1][i] * uf[1][i]);
-      r += az * (ef[2][i + up[2]] * uf[2][i + up[2]] - ef[2][i] * uf[2][i]);
-      residual[out + i] = sign * r;
+    if (g.is_active(1)) {
+      for (std::ptrdiff_t i = 0; i < rows.length; ++i) {
+        double r = volume * (new_eps[i] - old_eps[i]) / dt;
+        r += ax * (ex[i + 1] * ux[i + 1] - ex[i] * ux[i]);
+        r += ay * (ey[i + sy] * uy[i + sy] - ey[i] * uy[i]);
+        r += az * (ez[i + sz] * uz[i + sz] - ez[i] * uz[i]);
+        res[i] = sign * r;
+      }
+    } else {
+      for (std::ptrdiff_t i = 0; i < rows.length; ++i) {
+        double r = volume * (new_eps[i] - old_eps[i]) / dt;
+        r += ax * (ex[i + 1] * ux[i + 1] - ex[i] * ux[i]);
+        r += az * (ez[i + sz] * uz[i + sz] - ez[i] * uz[i]);
+        res[i] = sign * r;
+      }
     }
   }
 }
