@@ -16,16 +16,53 @@ bool fixes_normal_velocity(BoundaryKind k) {
   return k == BoundaryKind::no_slip_wall || k == BoundaryKind::free_slip_wall || k == BoundaryKind::velocity_inlet;
 }
 
-// Calls f(p) for every p of `layout` whose coordinate along `axis` is `at`.
+// Calls f(first, length) for every row (along x, contiguous) of the plane of `layout` whose
+// coordinate along `axis` is `at`: first is the row's first index triple.
 template <class F>
-void for_each_in_plane(const Layout& layout, int axis, int at, F&& f) {
+void for_each_row_in_plane(const Layout& layout, int axis, int at, F&& f) {
   Index3 lo = layout.lo;
   Index3 hi = layout.hi;
   lo[static_cast<std::size_t>(axis)] = at;
   hi[static_cast<std::size_t>(axis)] = at + 1;
   for (int k = lo[2]; k < hi[2]; ++k)
-    for (int j = lo[1]; j < hi[1]; ++j)
-      for (int i = lo[0]; i < hi[0]; ++i) f(Index3{i, j, k});
+    for (int j = lo[1]; j < hi[1]; ++j) f(Index3{lo[0], j, k}, hi[0] - lo[0]);
+}
+
+// Calls f(index) with the linear index of every p of `layout` whose coordinate along `axis` is
+// `at`. A value at coordinate `from` along `axis` of the same (other) coordinates lies at
+// index + (from - at) * stride[axis].
+template <class F>
+void for_each_index_in_plane(const Layout& layout, int axis, int at, F&& f) {
+  for_each_row_in_plane(layout, axis, at, [&](const Index3& first, int length) {
+    const std::ptrdiff_t start = layout.index(first);
+    for (std::ptrdiff_t i = 0; i < length; ++i) f(start + i);
+  });
+}
+
+// value(at) = 2 value(boundary) - value(inner): the ghost of a linear profile through the boundary.
+void extrapolate_plane(FieldView field, int axis, int at, int boundary, int inner) {
+  const std::ptrdiff_t stride = field.layout.stride[static_cast<std::size_t>(axis)];
+  const std::ptrdiff_t db = (boundary - at) * stride, di = (inner - at) * stride;
+  double* v = field.data;
+  for_each_index_in_plane(field.layout, axis, at, [&](std::ptrdiff_t p) { v[p] = 2.0 * v[p + db] - v[p + di]; });
+}
+
+void fill_plane(FieldView field, int axis, int at, double value) {
+  double* v = field.data;
+  for_each_index_in_plane(field.layout, axis, at, [&](std::ptrdiff_t p) { v[p] = value; });
+}
+
+// value(at) = value(from), or 2 w - value(from) (a mirror about the value w).
+void copy_plane(FieldView field, int axis, int at, int from) {
+  const std::ptrdiff_t d = (from - at) * field.layout.stride[static_cast<std::size_t>(axis)];
+  double* v = field.data;
+  for_each_index_in_plane(field.layout, axis, at, [&](std::ptrdiff_t p) { v[p] = v[p + d]; });
+}
+void mirror_plane(FieldView field, int axis, int at, int from, double about) {
+  const std::ptrdiff_t d = (from - at) * field.layout.stride[static_cast<std::size_t>(axis)];
+  double* v = field.data;
+  const double twice = 2.0 * about;
+  for_each_index_in_plane(field.layout, axis, at, [&](std::ptrdiff_t p) { v[p] = twice - v[p + d]; });
 }
 
 Index3 with(Index3 p, int axis, int value) {
@@ -76,12 +113,8 @@ void fill_scalar_ghosts(const Grid& grid, const Boundaries& bc, FieldView field)
     const int n = grid.count(a);
     const bool periodic = bc.periodic(a);
     for (int m = 1; m <= grid.ghosts(a); ++m) {
-      for_each_in_plane(field.layout, a, -m, [&](const Index3& p) {
-        field(p) = field(with(p, a, periodic ? n - m : 0));
-      });
-      for_each_in_plane(field.layout, a, n - 1 + m, [&](const Index3& p) {
-        field(p) = field(with(p, a, periodic ? m - 1 : n - 1));
-      });
+      copy_plane(field, a, -m, periodic ? n - m : 0);
+      copy_plane(field, a, n - 1 + m, periodic ? m - 1 : n - 1);
     }
   }
 }
@@ -97,13 +130,11 @@ void fill_pressure_ghosts(const Grid& grid, const Boundaries& bc, FieldView pres
         const int ghost = side == 0 ? -m : n - 1 + m;
         const int mirror = side == 0 ? m - 1 : n - m;
         const int wrapped = side == 0 ? n - m : m - 1;
-        for_each_in_plane(pressure.layout, a, ghost, [&](const Index3& p) {
-          switch (c.kind) {
-            case BoundaryKind::periodic: pressure(p) = pressure(with(p, a, wrapped)); break;
-            case BoundaryKind::pressure_outlet: pressure(p) = 2.0 * outlet - pressure(with(p, a, mirror)); break;
-            default: pressure(p) = pressure(with(p, a, mirror)); break;
-          }
-        });
+        switch (c.kind) {
+          case BoundaryKind::periodic: copy_plane(pressure, a, ghost, wrapped); break;
+          case BoundaryKind::pressure_outlet: mirror_plane(pressure, a, ghost, mirror, outlet); break;
+          default: copy_plane(pressure, a, ghost, mirror); break;
+        }
       }
     }
   }
@@ -120,14 +151,16 @@ void fill_velocity_ghosts(const Grid& grid, const Boundaries& bc, ConstFieldView
       const int boundary = side == 0 ? 0 : n;
       const int inner_cell = side == 0 ? 0 : n - 1;
       if (c.kind == BoundaryKind::no_slip_wall || c.kind == BoundaryKind::free_slip_wall) {
-        for_each_in_plane(u.layout, a, boundary, [&](const Index3& p) { u(p) = 0.0; });
+        fill_plane(u, a, boundary, 0.0);
       } else if (c.kind == BoundaryKind::velocity_inlet) {
         const double superficial = c.velocity[static_cast<std::size_t>(a)];
-        for_each_in_plane(u.layout, a, boundary, [&](const Index3& p) {
-          u(p) = superficial / porosity(with(p, a, inner_cell));
+        for_each_row_in_plane(u.layout, a, boundary, [&](const Index3& first, int length) {
+          double* row = &u(first);
+          const double* eps = &porosity.data[porosity.layout.index(with(first, a, inner_cell))];
+          for (int i = 0; i < length; ++i) row[i] = superficial / eps[i];
         });
       } else if (c.kind == BoundaryKind::periodic && side == 1) {
-        for_each_in_plane(u.layout, a, n, [&](const Index3& p) { u(p) = u(with(p, a, 0)); });
+        copy_plane(u, a, n, 0);
       }
     }
     for (int side = 0; side < 2; ++side) {
@@ -137,11 +170,9 @@ void fill_velocity_ghosts(const Grid& grid, const Boundaries& bc, ConstFieldView
         const int ghost = side == 0 ? -m : n + m;
         const int inner = side == 0 ? m : n - m;
         const int wrapped = side == 0 ? n - m : m;
-        for_each_in_plane(u.layout, a, ghost, [&](const Index3& p) {
-          if (kind == BoundaryKind::periodic) u(p) = u(with(p, a, wrapped));
-          else if (kind == BoundaryKind::pressure_outlet) u(p) = u(with(p, a, boundary));
-          else u(p) = 2.0 * u(with(p, a, boundary)) - u(with(p, a, inner));
-        });
+        if (kind == BoundaryKind::periodic) copy_plane(u, a, ghost, wrapped);
+        else if (kind == BoundaryKind::pressure_outlet) copy_plane(u, a, ghost, boundary);
+        else extrapolate_plane(u, a, ghost, boundary, inner);
       }
     }
     // Tangential ghosts along every other active axis.
@@ -157,14 +188,12 @@ void fill_velocity_ghosts(const Grid& grid, const Boundaries& bc, ConstFieldView
           const int ghost = side == 0 ? -m : nb - 1 + m;
           const int mirror = side == 0 ? m - 1 : nb - m;
           const int wrapped = side == 0 ? nb - m : m - 1;
-          for_each_in_plane(u.layout, b, ghost, [&](const Index3& p) {
-            switch (c.kind) {
-              case BoundaryKind::periodic: u(p) = u(with(p, b, wrapped)); break;
-              case BoundaryKind::no_slip_wall:
-              case BoundaryKind::velocity_inlet: u(p) = 2.0 * wall_value - u(with(p, b, mirror)); break;
-              default: u(p) = u(with(p, b, mirror)); break;  // free slip, outlet: zero gradient
-            }
-          });
+          switch (c.kind) {
+            case BoundaryKind::periodic: copy_plane(u, b, ghost, wrapped); break;
+            case BoundaryKind::no_slip_wall:
+            case BoundaryKind::velocity_inlet: mirror_plane(u, b, ghost, mirror, wall_value); break;
+            default: copy_plane(u, b, ghost, mirror); break;  // free slip, outlet: zero gradient
+          }
         }
       }
     }
