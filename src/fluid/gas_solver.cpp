@@ -679,6 +679,44 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
         const Index3 ea = unit_index(a);
         const double area = g.face_area(a);
         const auto [first, last] = w.unknown[sa];
+        if (banded && !bc.periodic(a)) {
+          // The same entries in the same order as the general loop below, row by row over plain
+          // arrays: the faces of one row along x couple cells r - stride and r (row numbering).
+          Index3 lo{0, 0, 0}, hi{g.cells[0] - 1, g.cells[1] - 1, g.cells[2] - 1};
+          lo[sa] = first;
+          hi[sa] = last;
+          const Rows rows(lo, hi);
+          const Layout& la = w.a_p[a].layout();
+          const double* a_p = w.a_p[a].values().data();
+          const double* eps_face = w.eps_face_new[a].values().data();
+          double* d_out = w.d_matrix[a].values().data();
+          double* diagonal = w.diagonal.data();
+          const Eigen::Index stride = a == 0 ? 1 : a == 1 ? g.cells[0] : static_cast<Eigen::Index>(g.cells[0]) * g.cells[1];
+          const int n_a = g.cells[sa];
+          for (int row = 0; row < rows.count; ++row) {
+            const Index3 f0 = rows.start(row);
+            const std::ptrdiff_t p0 = la.index(f0);
+            const Eigen::Index q0 = row_of(g, f0);
+            for (int i = 0; i < rows.length; ++i) {
+              const double e = eps_face[p0 + i];
+              const double d = e * area / a_p[p0 + i];
+              d_out[p0 + i] = d;
+              const double c = e * area * d;
+              const int along = a == 0 ? f0[0] + i : f0[sa];
+              const Eigen::Index q = q0 + i;
+              if (along == 0) {  // an outlet face: p' = 0 on the boundary plane
+                diagonal[q] += 2.0 * c;
+              } else if (along == n_a) {
+                diagonal[q - stride] += 2.0 * c;
+              } else {
+                diagonal[q - stride] += c;
+                diagonal[q] += c;
+                w.off_diagonal.push_back({q - stride, q, c});
+              }
+            }
+          }
+          continue;
+        }
         for_each_face(g, a, first, last, [&](const Index3& f) {
           const double eps_face = 0.5 * (eps_new(f - ea) + eps_new(f));
           const double d = eps_face * area / w.a_p[a](f);
