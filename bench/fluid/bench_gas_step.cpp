@@ -3,6 +3,7 @@
 // Counters: linear_share (pressure solver time / step time), outer iterations and pressure
 // iterations per step. Step3DDpm: 10 x 10 x 60 with the CFD-DEM paper case's gas settings.
 // PressureSystem2D: the 20 x 120 pressure matrix alone (one factorisation, three solves).
+// Step2DThreads, Step3DDpmThreads: GasSolverSettings::threads = 1, 2 (wall and process CPU time).
 // The issue-4 figures (bench/results/fluid.md):
 //   bench_fluid --benchmark_filter='Step2D/solver:0/|Step3D/solver:0/|Step3DDpm/solver:0|PressureSystem2D' --benchmark_min_time=2
 #include <benchmark/benchmark.h>

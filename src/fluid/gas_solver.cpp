@@ -1,6 +1,6 @@
 #include "fluid/gas_solver.hpp"
 // Eigen would spread every sparse product of these small systems over OpenMP threads; the solver
-// parallelises (later) over its own loops instead.
+// parallelises its own loops instead (GasSolverSettings::threads).
 #define EIGEN_DONT_PARALLELIZE
 
 #include <Eigen/IterativeLinearSolvers>

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/rng.hpp"
 #include "fluid/gas_solver.hpp"
 
 namespace bedmix::fluid {
@@ -122,6 +123,9 @@ TEST(GasSolver, SettingsAreValidated) {
   Bed b;
   b.settings.viscosity = -1.0;
   EXPECT_THROW(GasSolver(b.grid, b.bc, b.settings), Error);
+  Bed t;
+  t.settings.threads = 0;
+  EXPECT_THROW(GasSolver(t.grid, t.bc, t.settings), Error);
   Bed c;
   GasSolver solver(c.grid, c.bc, c.settings);
   GasState state = make_gas_state(c.grid);
@@ -163,6 +167,45 @@ TEST(GasSolver, OnePorosityStandsForBothTimes) {
     solver.step(state, coupling, 1e-3, 0.0);
     for_each_face(grid, 2, 0, 12, [&](const Index3& f) { EXPECT_NEAR(state.velocity[2](f), 0.4, 1e-9); });
   }
+}
+
+}  // namespace
+}  // namespace bedmix::fluid
+
+namespace bedmix::fluid {
+namespace {
+
+// GasSolverSettings::threads splits rows over threads; every value is computed by the same
+// arithmetic, so 2 threads give the same bits as 1 (3D bed, varying porosity and drag).
+TEST(GasSolver, TwoThreadsGiveTheSameBitsAsOne) {
+  const Grid grid = Grid::box(bed_box, 6, 5, 24);
+  const Boundaries bc = Boundaries::fluidized_bed(0.3);
+  std::array<GasState, 2> states{make_gas_state(grid), make_gas_state(grid)};
+  for (int threads = 1; threads <= 2; ++threads) {
+    GasSolverSettings settings;
+    settings.threads = threads;
+    GasSolver solver(grid, bc, settings);
+    GasState& state = states[static_cast<std::size_t>(threads - 1)];
+    Rng rng{5};
+    Field eps_new = make_cell_field(grid, 1.0);
+    for_each_cell(grid, [&](const Index3& c) { eps_new(c) = 0.45 + 0.1 * rng.uniform(); });
+    Field eps_old = eps_new;
+    FaceField drag = make_face_field(grid);
+    double t = 0.0;
+    for (int n = 0; n < 4; ++n) {
+      eps_old = eps_new;
+      for_each_cell(grid, [&](const Index3& c) { eps_new(c) += 0.002 * (rng.uniform() - 0.5); });
+      for (int a = 0; a < 3; ++a)
+        for_each_face(grid, a, 0, grid.count(a), [&](const Index3& f) { drag[a](f) = 1e3 * rng.uniform(); });
+      const StepReport r = solver.step(state, {&eps_old, &eps_new, &drag}, 2e-5, t);
+      EXPECT_TRUE(r.converged);
+      EXPECT_GT(r.outer_iterations, 1);
+      t = r.time;
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+    EXPECT_EQ(states[0].velocity[a].values(), states[1].velocity[a].values()) << "component " << a;
+  EXPECT_EQ(states[0].pressure.values(), states[1].pressure.values());
 }
 
 }  // namespace
