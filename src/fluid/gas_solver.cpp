@@ -1,6 +1,6 @@
 #include "fluid/gas_solver.hpp"
 // Eigen would spread every sparse product of these small systems over OpenMP threads; the solver
-// parallelises (later) over its own loops instead.
+// parallelises its own loops instead (GasSolverSettings::threads).
 #define EIGEN_DONT_PARALLELIZE
 
 #include <Eigen/IterativeLinearSolvers>
@@ -18,10 +18,12 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
 #include "fluid/banded_cholesky.hpp"
+#include "fluid/momentum_predictor.hpp"
 
 namespace bedmix::fluid {
 namespace {
@@ -33,32 +35,6 @@ using ColumnMatrix = Eigen::SparseMatrix<double>;
 constexpr std::string_view axis_letter(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
 
 std::string cell_text(const Index3& p) { return fmt::format("({}, {}, {})", p[0], p[1], p[2]); }
-
-// TVD limiters psi(r) (Sweby 1984): van Leer (1974), Superbee (Roe 1985).
-double limiter(ConvectionScheme scheme, double r) {
-  switch (scheme) {
-    case ConvectionScheme::van_leer: return (r + std::abs(r)) / (1.0 + std::abs(r));
-    case ConvectionScheme::superbee: return std::max({0.0, std::min(2.0 * r, 1.0), std::min(r, 2.0)});
-    case ConvectionScheme::upwind: return 0.0;
-  }
-  return 0.0;
-}
-
-// Face value of a TVD scheme between the upwind value c and the downwind value d, with u the value
-// one further upwind: c + psi(r) (d - c)/2, r = (c - u)/(d - c).
-// For van Leer, psi(r) (d - c)/2 = r b / (1 + r) = a b / (a + b) when a = c - u and b = d - c have
-// the same sign (r > 0), else 0: the same value with one division instead of two (the momentum
-// kernel's hot spot).
-inline double tvd_value(ConvectionScheme scheme, double far_upwind, double upwind, double downwind) {
-  const double jump = downwind - upwind;
-  if (std::abs(jump) <= 1e-300) return upwind;
-  if (scheme == ConvectionScheme::van_leer) {
-    const double rise = upwind - far_upwind;
-    return rise * jump > 0.0 ? upwind + rise * jump / (rise + jump) : upwind;
-  }
-  const double r = (upwind - far_upwind) / jump;
-  return upwind + 0.5 * limiter(scheme, r) * jump;
-}
 
 using Factor = Eigen::SimplicialLDLT<ColumnMatrix, Eigen::Lower, Eigen::AMDOrdering<int>>;
 
@@ -116,6 +92,7 @@ void GasSolverSettings::validate() const {
   if (!(outer_tolerance > 0.0)) bad("outer tolerance must be > 0", "use e.g. 1e-6");
   if (!(pressure_tolerance > 0.0 && pressure_tolerance < 1.0)) bad("pressure tolerance must be in (0, 1)", "use e.g. 1e-10");
   if (max_pressure_iterations < 1) bad("pressure solver needs at least one iteration", "use e.g. 1000");
+  if (threads < 1 || threads > 1024) bad(fmt::format("gas solver threads = {} outside [1, 1024]", threads), "use 1 (the default) or the number of idle cores");
 }
 
 GasState make_gas_state(const Grid& grid, double pressure) {
@@ -130,6 +107,7 @@ struct GasSolver::Workspace {
   FaceField u_star;          // momentum predictor
   FaceField old_velocity;    // u^n
   FaceField a_p;             // momentum diagonal per face (kg/s)
+  FaceField diagonal_base, source_base;  // the parts of a_P and b fixed within a step
   FaceField d_matrix;        // eps_f A / a_P of the pressure matrix
   Field p_corr;              // pressure correction
   std::vector<std::array<int, 2>> unknown;  // per axis
@@ -152,6 +130,7 @@ struct GasSolver::Workspace {
   // row) and, for the residual check, its diagonal and off-diagonal entries in row numbering.
   BandedCholesky band;
   std::vector<std::size_t> band_position;
+  bool band_identity = false;  // band_position[r] == r for every r
   Eigen::VectorXd band_rhs, diagonal;
   struct Coupling {
     Eigen::Index r, q;
@@ -214,6 +193,8 @@ GasSolver::GasSolver(const Grid& grid, const Boundaries& boundaries, const GasSo
                                                                                      : PressureSolver::lagged_ldlt;
     else
       w.band = BandedCholesky(grid_.cell_count(), bandwidth);
+    w.band_identity = !w.band_position.empty();
+    for (std::size_t r = 0; r < w.band_position.size(); ++r) w.band_identity = w.band_identity && w.band_position[r] == r;
   }
   w.eps_old = make_cell_field(grid_, 1.0);
   w.eps_new = make_cell_field(grid_, 1.0);
@@ -223,6 +204,8 @@ GasSolver::GasSolver(const Grid& grid, const Boundaries& boundaries, const GasSo
   w.divergence = make_cell_field(grid_);
   w.u_star = make_face_field(grid_);
   w.a_p = make_face_field(grid_, 1.0);
+  w.diagonal_base = make_face_field(grid_, 1.0);
+  w.source_base = make_face_field(grid_);
   w.d_matrix = make_face_field(grid_);
   w.p_corr = make_cell_field(grid_);
   w.unknown.resize(3);
@@ -371,6 +354,72 @@ Index3 wrap(const Grid& grid, const Boundaries& bc, Index3 c) {
 
 }  // namespace
 
+namespace {
+
+// The rows (x fastest, contiguous in every field) of the index box [first, last] (inclusive),
+// numbered 0 .. count - 1 with y faster than z: the unit of work of the solver's loops.
+struct Rows {
+  Index3 first{0, 0, 0};
+  int length = 0, per_plane = 0, count = 0;
+  Rows(const Index3& lo, const Index3& hi)
+      : first(lo),
+        length(std::max(0, hi[0] - lo[0] + 1)),
+        per_plane(std::max(0, hi[1] - lo[1] + 1)),
+        count(length > 0 ? per_plane * std::max(0, hi[2] - lo[2] + 1) : 0) {}
+  Index3 start(int row) const { return {first[0], first[1] + row % per_plane, first[2] + row / per_plane}; }
+};
+
+// Interior cells: [0, n - 1] along every axis.
+Rows cell_rows(const Grid& g) { return Rows({0, 0, 0}, {g.cells[0] - 1, g.cells[1] - 1, g.cells[2] - 1}); }
+
+// The residual of the discrete continuity equation (1) per interior cell of the rows
+// [row_begin, row_end), m3/s, into residual[row_of(cell)]:
+// V (eps_new - eps_old)/dt + sum over faces of eps_f u.n A, with eps_f the face porosities.
+void continuity_rows(const Grid& g, const Field& eps_new, const Field& eps_old, const FaceField& eps_face,
+                     const FaceField& u, double dt, int row_begin, int row_end, double sign, double* residual) {
+  const Rows rows = cell_rows(g);
+  const double volume = g.cell_volume();
+  const double* en = eps_new.values().data();
+  const double* eo = eps_old.values().data();
+  const Layout& lc = eps_new.layout();
+  for (int row = row_begin; row < row_end; ++row) {
+    const Index3 c0 = rows.start(row);
+    const std::ptrdiff_t pc = lc.index(c0);
+    const std::ptrdiff_t out = c0[0] + static_cast<std::ptrdiff_t>(g.cells[0]) * (c0[1] + static_cast<std::ptrdiff_t>(g.cells[1]) * c0[2]);
+    // the faces below (index 0) and above (index + stride) each cell of the row, per axis
+    const auto at = [&](const Field& f) { return f.values().data() + f.layout().index(c0); };
+    const double* __restrict ux = at(u[0]);
+    const double* __restrict uy = at(u[1]);
+    const double* __restrict uz = at(u[2]);
+    const double* __restrict ex = at(eps_face[0]);
+    const double* __restrict ey = at(eps_face[1]);
+    const double* __restrict ez = at(eps_face[2]);
+    const std::ptrdiff_t sy = u[1].layout().stride[1], sz = u[2].layout().stride[2];
+    const double* __restrict new_eps = en + pc;
+    const double* __restrict old_eps = eo + pc;
+    double* __restrict res = residual + out;
+    const double ax = g.face_area(0), ay = g.face_area(1), az = g.face_area(2);
+    if (g.is_active(1)) {
+      for (std::ptrdiff_t i = 0; i < rows.length; ++i) {
+        double r = volume * (new_eps[i] - old_eps[i]) / dt;
+        r += ax * (ex[i + 1] * ux[i + 1] - ex[i] * ux[i]);
+        r += ay * (ey[i + sy] * uy[i + sy] - ey[i] * uy[i]);
+        r += az * (ez[i + sz] * uz[i + sz] - ez[i] * uz[i]);
+        res[i] = sign * r;
+      }
+    } else {
+      for (std::ptrdiff_t i = 0; i < rows.length; ++i) {
+        double r = volume * (new_eps[i] - old_eps[i]) / dt;
+        r += ax * (ex[i + 1] * ux[i + 1] - ex[i] * ux[i]);
+        r += az * (ez[i + sz] * uz[i + sz] - ez[i] * uz[i]);
+        res[i] = sign * r;
+      }
+    }
+  }
+}
+
+}  // namespace
+
 Field GasSolver::continuity_residual(const GasState& state, const PhaseCoupling& coupling, double dt) const {
   Field eps_old = make_cell_field(grid_, 1.0);
   Field eps_new = make_cell_field(grid_, 1.0);
@@ -430,6 +479,32 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
   if (w.old_velocity[0].values().empty()) w.old_velocity = u;
   for (int a = 0; a < 3; ++a) w.old_velocity[a].values() = u[a].values();  // u^n (no reallocation)
   const FaceField& old_velocity = w.old_velocity;
+  // The parts of the momentum diagonal and source that do not change within a step:
+  // a_P = (rho eps^(n+1)/dt + beta) V + ..., b = (rho eps^n u^n/dt + eps^(n+1) rho g + beta v) V + ...
+  for (int a = 0; a < 3; ++a) {
+    if (!g.is_active(a)) continue;
+    const auto sa = static_cast<std::size_t>(a);
+    const double* drag = coupling.drag ? (*coupling.drag)[a].values().data() : nullptr;
+    const double* drag_v =
+        coupling.drag_times_solids_velocity ? (*coupling.drag_times_solids_velocity)[a].values().data() : nullptr;
+    const double* eps_face_n = w.eps_face_new[a].values().data();
+    const double* eps_face_o = w.eps_face_old[a].values().data();
+    const double* u_old = old_velocity[a].values().data();
+    double* diagonal_base = w.diagonal_base[a].values().data();
+    double* source_base = w.source_base[a].values().data();
+    const double inv_dt = 1.0 / dt;
+    const double gravity_a = s.gravity[sa];
+    const Layout& la = u[a].layout();
+    const auto [first, last] = w.unknown[sa];
+    for_each_face(g, a, first, last, [&](const Index3& f) {
+      const std::ptrdiff_t p = la.index(f);
+      const double beta = drag ? drag[p] : 0.0;
+      diagonal_base[p] = (rho * eps_face_n[p] * inv_dt + beta) * volume;
+      double b = (rho * eps_face_o[p] * u_old[p] * inv_dt + eps_face_n[p] * rho * gravity_a) * volume;
+      if (drag_v) b += drag_v[p] * volume;
+      source_base[p] = b;
+    });
+  }
   fill_velocity_ghosts(g, bc, eps_new.view(), u);
   fill_pressure_ghosts(g, bc, state.pressure.view());
 
@@ -442,172 +517,124 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
   double last_change = 0.0;
 
   for (int outer = 0; outer < s.max_outer_iterations; ++outer) {
-    // Volume fluxes eps_f u of the current iterate.
+    // Volume fluxes eps_f u and the divergence (for the -2/3 mu div u I part of the stress) of the
+    // current iterate, then the momentum predictor of every unknown face (Jacobi update from the
+    // latest iterate, fluid/momentum_predictor.hpp). Rows split over the threads; every element
+    // is computed by the same arithmetic whatever the thread count.
+    detail::MomentumInputs mi;
+    mi.dimension = g.dimension;
+    mi.cells = g.cells;
+    mi.scheme = s.convection;
+    mi.convection = s.include_convection;
+    mi.cell_layout = eps_new.layout();
+    mi.porosity = eps_new.values().data();
+    mi.divergence = w.divergence.values().data();
+    mi.pressure = state.pressure.values().data();
+    mi.density = rho;
+    mi.viscosity = mu;
+    for (int a = 0; a < 3; ++a) {
+      const auto sa = static_cast<std::size_t>(a);
+      mi.periodic[sa] = bc.periodic(a);
+      mi.face_layout[sa] = u[a].layout();
+      mi.velocity[sa] = u[a].values().data();
+      mi.flux[sa] = w.flux[a].values().data();
+      mi.spacing[sa] = g.h(a);
+      mi.area[sa] = g.face_area(a);
+    }
+    std::array<detail::MomentumInputs, 3> component{mi, mi, mi};
+    std::array<Rows, 3> flux_rows{Rows({0, 0, 0}, {-1, -1, -1}), Rows({0, 0, 0}, {-1, -1, -1}), Rows({0, 0, 0}, {-1, -1, -1})};
+    std::array<int, 3> predictor_rows{};
     for (int a = 0; a < 3; ++a) {
       if (!g.is_active(a)) continue;
+      const auto sa = static_cast<std::size_t>(a);
+      detail::MomentumInputs& m = component[sa];
+      m.axis = a;
+      m.faces = w.unknown[sa];
+      m.face_porosity = w.eps_face_new[a].values().data();
+      m.diagonal_base = w.diagonal_base[a].values().data();
+      m.source_base = w.source_base[a].values().data();
+      m.predicted = w.u_star[a].values().data();
+      m.diagonal = w.a_p[a].values().data();
+      predictor_rows[sa] = detail::momentum_rows(m);
       const Layout& lay = w.flux[a].layout();
-      Index3 lo = lay.lo, hi = lay.hi;
-      lo[static_cast<std::size_t>(a)] += 1;
-      hi[static_cast<std::size_t>(a)] -= 1;
-      for (int k = lo[2]; k < hi[2]; ++k)
-        for (int j = lo[1]; j < hi[1]; ++j)
-          for (int i = lo[0]; i < hi[0]; ++i) {
-            const Index3 f{i, j, k};
-            w.flux[a](f) = w.eps_face_new[a](f) * u[a](f);
-          }
+      Index3 lo = lay.lo, hi{lay.hi[0] - 1, lay.hi[1] - 1, lay.hi[2] - 1};
+      lo[sa] += 1;
+      hi[sa] -= 1;
+      flux_rows[sa] = Rows(lo, hi);
     }
-
-    // Divergence of the current iterate at cell centres (for the -2/3 mu div u I part of the stress).
-    {
-      const Layout& lc = w.divergence.layout();
-      Index3 lo = lc.lo, hi = lc.hi;
-      for (int a = 0; a < 3; ++a)
-        if (g.is_active(a)) {
-          lo[static_cast<std::size_t>(a)] += 1;
-          hi[static_cast<std::size_t>(a)] -= 1;
-        }
-      for (int k = lo[2]; k < hi[2]; ++k)
-        for (int j = lo[1]; j < hi[1]; ++j)
-          for (int i = lo[0]; i < hi[0]; ++i) {
-            const Index3 c{i, j, k};
-            double divergence = 0.0;
-            for (int a = 0; a < 3; ++a)
-              if (g.is_active(a)) divergence += (u[a](c + unit_index(a)) - u[a](c)) / g.h(a);
-            w.divergence(c) = divergence;
-          }
-    }
-
-    // Momentum predictor of every unknown face (Jacobi update from the latest iterate). The kernel
-    // works on linear indices: all face fields of one component share a layout, as do cell fields.
-    const Layout& lc = eps_new.layout();
-    const double* eps_n = eps_new.values().data();
-    std::array<int, 3> active_axes{};
-    int active_count = 0;
-    std::array<double, 3> axis_area{}, inv_h{};
-    std::array<bool, 3> periodic{};
-    for (int a = 0; a < 3; ++a) {
-      const auto sa = static_cast<std::size_t>(a);
-      axis_area[sa] = g.face_area(a);
-      inv_h[sa] = 1.0 / g.h(a);
-      periodic[sa] = bc.periodic(a);
-      if (g.is_active(a)) active_axes[static_cast<std::size_t>(active_count++)] = a;
-    }
-    const double inv_dt = 1.0 / dt;
-    const bool tvd = s.convection != ConvectionScheme::upwind;
-    const double* divergence = w.divergence.values().data();
-    const double* pressure = state.pressure.values().data();
-    for (int a = 0; a < 3; ++a) {
-      if (!g.is_active(a)) continue;
-      const auto sa = static_cast<std::size_t>(a);
-      const Layout& la = u[a].layout();
-      const double area_a = g.face_area(a);
-      const double h_a = g.h(a);
-      const double* ua = u[a].values().data();
-      const double* qa = w.flux[a].values().data();
-      const double* u_old = old_velocity[a].values().data();
-      const double* eps_face_n = w.eps_face_new[a].values().data();
-      const double* eps_face_o = w.eps_face_old[a].values().data();
-      double* star = w.u_star[a].values().data();
-      double* a_p_out = w.a_p[a].values().data();
-      std::copy(ua, ua + la.size(), star);
-      const auto [first, last] = w.unknown[sa];
-      const double* drag = coupling.drag ? (*coupling.drag)[a].values().data() : nullptr;
-      const double* drag_v =
-          coupling.drag_times_solids_velocity ? (*coupling.drag_times_solids_velocity)[a].values().data() : nullptr;
-      const double gravity_a = s.gravity[sa];
-      const std::ptrdiff_t cs_a = lc.stride[sa];
-      const double rho_area_half_a = 0.5 * rho * area_a;
-      const double mu_area_over_h_a = mu * area_a * inv_h[sa];
-      // What the face loop needs of each active axis b, computed once per component.
-      struct AxisTerms {
-        int b;
-        std::size_t sb;
-        std::ptrdiff_t fs_b, lbs_a, lbs_b, cs_b;
-        bool normal;
-        const Layout* lb;
-        const double* ub;
-        const double* qb;
-        double rho_area_half_b, mu_area_over_h_b, h_b;
-      };
-      std::array<AxisTerms, 3> axis_terms{};
-      for (int n_axis = 0; n_axis < active_count; ++n_axis) {
-        const int bx = active_axes[static_cast<std::size_t>(n_axis)];
-        const auto sb = static_cast<std::size_t>(bx);
-        const Layout& lb = u[bx].layout();
-        axis_terms[static_cast<std::size_t>(n_axis)] = {bx, sb, la.stride[sb], lb.stride[sa], lb.stride[sb], lc.stride[sb], bx == a, &lb,
-                                                       u[bx].values().data(), w.flux[bx].values().data(),
-                                                       0.5 * rho * axis_area[sb], mu * axis_area[sb] * inv_h[sb], g.h(bx)};
+    const Layout& cells_layout = w.divergence.layout();
+    Index3 div_lo = cells_layout.lo, div_hi{cells_layout.hi[0] - 1, cells_layout.hi[1] - 1, cells_layout.hi[2] - 1};
+    for (int a = 0; a < 3; ++a)
+      if (g.is_active(a)) {
+        div_lo[static_cast<std::size_t>(a)] += 1;
+        div_hi[static_cast<std::size_t>(a)] -= 1;
       }
-      for_each_face(g, a, first, last, [&](const Index3& f) __attribute__((always_inline)) {
-        const std::ptrdiff_t p = la.index(f);
-        const std::ptrdiff_t c = lc.index(f);  // the cell on the upper side of face f
-        const std::ptrdiff_t cw = c - cs_a;     // the cell on its lower side
-        const double beta = drag ? drag[p] : 0.0;
-        double a_p = (rho * eps_face_n[p] * inv_dt + beta) * volume;
-        double b = (rho * eps_face_o[p] * u_old[p] * inv_dt + eps_face_n[p] * rho * gravity_a) * volume;
-        if (drag_v) b += drag_v[p] * volume;
-        double neighbours = 0.0;
-        const double u_p = ua[p];
-        for (int n_axis = 0; n_axis < active_count; ++n_axis) {
-          const AxisTerms& at = axis_terms[static_cast<std::size_t>(n_axis)];
-          const auto sb = at.sb;
-          const std::ptrdiff_t fs_b = at.fs_b;
-          const bool normal = at.normal;
-          const double* ub = at.ub;
-          const double* qb = at.qb;
-          const std::ptrdiff_t pb = normal ? 0 : at.lb->index(f);
-          const std::ptrdiff_t lbs_a = at.lbs_a;
-          const std::ptrdiff_t lbs_b = at.lbs_b;
-          const std::ptrdiff_t cs_b = at.cs_b;
-          const double rho_area_half_b = at.rho_area_half_b;
-          const double mu_area_over_h_b = at.mu_area_over_h_b;
-          const bool lower_row = !periodic[sb] && f[sb] == 0;
-          const bool upper_row = !periodic[sb] && f[sb] == g.cells[sb] - 1;
-          for (int side = -1; side <= 1; side += 2) {
-            const std::ptrdiff_t nb = p + side * fs_b;
-            double mass_flux = 0.0;  // outward through this face of the momentum cell, kg/s
-            double conductance = 0.0;
-            bool on_boundary = false;
-            if (normal) {
-              const std::ptrdiff_t cell = side > 0 ? c : cw;
-              mass_flux = side * rho_area_half_a * (qa[p] + qa[nb]);
-              conductance = eps_n[cell] * mu_area_over_h_a;
-              const double normal_gradient = side * (ua[nb] - ua[p]) * inv_h[sa];
-              b += side * conductance * h_a * (normal_gradient - (2.0 / 3.0) * divergence[cell]);
-            } else {
-              const std::ptrdiff_t fb = side > 0 ? pb + lbs_b : pb;  // b-faces of the cells beside the edge
-              mass_flux = side * rho_area_half_b * (qb[fb - lbs_a] + qb[fb]);
-              const double eps_edge =
-                  0.25 * (eps_n[cw] + eps_n[c] + eps_n[cw + side * cs_b] + eps_n[c + side * cs_b]);
-              conductance = eps_edge * mu_area_over_h_b;
-              b += side * conductance * at.h_b * (ub[fb] - ub[fb - lbs_a]) * inv_h[sa];
-              on_boundary = side < 0 ? lower_row : upper_row;
-            }
-            if (!s.include_convection) mass_flux = 0.0;
-            a_p += conductance + std::max(mass_flux, 0.0);
-            const double u_n = ua[nb];
-            neighbours += (conductance + std::max(-mass_flux, 0.0)) * u_n;
-            if (mass_flux != 0.0 && (tvd || on_boundary)) {
-              const double upwind = mass_flux > 0.0 ? u_p : u_n;
-              double high_order = upwind;
-              if (on_boundary) {
-                high_order = 0.5 * (u_p + u_n);  // the boundary value itself
-              } else {
-                high_order = mass_flux > 0.0 ? tvd_value(s.convection, ua[p - side * fs_b], u_p, u_n)
-                                             : tvd_value(s.convection, ua[nb + side * fs_b], u_n, u_p);
-              }
-              b -= mass_flux * (high_order - upwind);  // deferred correction
-            }
-          }
+    const Rows div_rows(div_lo, div_hi);
+    std::array<int, 3> predictor_ok{1, 1, 1};
+#pragma omp parallel num_threads(s.threads) if (s.threads > 1)
+    {
+      for (int a = 0; a < 3; ++a) {
+        if (!g.is_active(a)) continue;
+        const auto sa = static_cast<std::size_t>(a);
+        const Rows& rows = flux_rows[sa];
+        const Layout& lay = w.flux[a].layout();
+        const double* eps_face = w.eps_face_new[a].values().data();
+        const double* ua = u[a].values().data();
+        double* flux = w.flux[a].values().data();
+#pragma omp for schedule(static) nowait
+        for (int row = 0; row < rows.count; ++row) {
+          const std::ptrdiff_t p = lay.index(rows.start(row));
+#pragma omp simd
+          for (int i = 0; i < rows.length; ++i) flux[p + i] = eps_face[p + i] * ua[p + i];
         }
-        const double pressure_force = -eps_face_n[p] * area_a * (pressure[c] - pressure[cw]);
-        a_p_out[p] = a_p;
-        star[p] = (neighbours + b + pressure_force) / a_p;
-        if (!std::isfinite(star[p]))
-          throw Error(fmt::format("gas velocity u_{} is not finite in the momentum predictor", axis_letter(a)),
-                      fmt::format("t = {:.9g} s, outer iteration {}, face {} normal to {} (beta = {:.3g})", t_new,
-                                  outer + 1, cell_text(f), axis_letter(a), beta),
-                      "reduce the time step; check the drag and porosity fields", ErrorKind::diverged);
+#pragma omp single nowait
+        std::copy(u[a].values().begin(), u[a].values().end(), w.u_star[a].values().begin());
+      }
+      {
+        const bool y_active = g.is_active(1);
+        const double hx = g.h(0), hy = g.h(1), hz = g.h(2);
+        double* divergence = w.divergence.values().data();
+#pragma omp for schedule(static)
+        for (int row = 0; row < div_rows.count; ++row) {
+          const Index3 c0 = div_rows.start(row);
+          const std::ptrdiff_t pc = cells_layout.index(c0);
+          const double* ux = u[0].values().data() + u[0].layout().index(c0);
+          const double* uy = u[1].values().data() + u[1].layout().index(c0);
+          const double* uz = u[2].values().data() + u[2].layout().index(c0);
+          const std::ptrdiff_t sy = u[1].layout().stride[1], sz = u[2].layout().stride[2];
+#pragma omp simd
+          for (int i = 0; i < div_rows.length; ++i) {
+            double d = 0.0;
+            d += (ux[i + 1] - ux[i]) / hx;
+            if (y_active) d += (uy[i + sy] - uy[i]) / hy;
+            d += (uz[i + sz] - uz[i]) / hz;
+            divergence[pc + i] = d;
+          }
+        }  // implicit barrier: fluxes, divergence and the copies u* = u are complete
+      }
+      for (int a = 0; a < 3; ++a) {
+        if (!g.is_active(a)) continue;
+        const auto sa = static_cast<std::size_t>(a);
+        const int n_rows = predictor_rows[sa];
+        const int team = omp_get_num_threads(), me = omp_get_thread_num();
+        // static blocks of rows, as schedule(static) would give
+        const int begin = static_cast<int>(static_cast<long>(n_rows) * me / team);
+        const int end = static_cast<int>(static_cast<long>(n_rows) * (me + 1) / team);
+        if (!detail::predict_momentum(component[sa], begin, end)) {
+#pragma omp atomic write
+          predictor_ok[sa] = 0;
+        }
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (predictor_ok[static_cast<std::size_t>(a)] != 0) continue;
+      const auto [first, last] = w.unknown[static_cast<std::size_t>(a)];
+      for_each_face(g, a, first, last, [&](const Index3& f) {
+        if (std::isfinite(w.u_star[a](f))) return;
+        throw Error(fmt::format("gas velocity u_{} is not finite in the momentum predictor", axis_letter(a)),
+                    fmt::format("t = {:.9g} s, outer iteration {}, face {} normal to {} (beta = {:.3g})", t_new,
+                                outer + 1, cell_text(f), axis_letter(a), coupling.drag ? (*coupling.drag)[a](f) : 0.0),
+                    "reduce the time step; check the drag and porosity fields", ErrorKind::diverged);
       });
     }
 
@@ -652,6 +679,44 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
         const Index3 ea = unit_index(a);
         const double area = g.face_area(a);
         const auto [first, last] = w.unknown[sa];
+        if (banded && !bc.periodic(a)) {
+          // The same entries in the same order as the general loop below, row by row over plain
+          // arrays: the faces of one row along x couple cells r - stride and r (row numbering).
+          Index3 lo{0, 0, 0}, hi{g.cells[0] - 1, g.cells[1] - 1, g.cells[2] - 1};
+          lo[sa] = first;
+          hi[sa] = last;
+          const Rows rows(lo, hi);
+          const Layout& la = w.a_p[a].layout();
+          const double* a_p = w.a_p[a].values().data();
+          const double* eps_face = w.eps_face_new[a].values().data();
+          double* d_out = w.d_matrix[a].values().data();
+          double* diagonal = w.diagonal.data();
+          const Eigen::Index stride = a == 0 ? 1 : a == 1 ? g.cells[0] : static_cast<Eigen::Index>(g.cells[0]) * g.cells[1];
+          const int n_a = g.cells[sa];
+          for (int row = 0; row < rows.count; ++row) {
+            const Index3 f0 = rows.start(row);
+            const std::ptrdiff_t p0 = la.index(f0);
+            const Eigen::Index q0 = row_of(g, f0);
+            for (int i = 0; i < rows.length; ++i) {
+              const double e = eps_face[p0 + i];
+              const double d = e * area / a_p[p0 + i];
+              d_out[p0 + i] = d;
+              const double c = e * area * d;
+              const int along = a == 0 ? f0[0] + i : f0[sa];
+              const Eigen::Index q = q0 + i;
+              if (along == 0) {  // an outlet face: p' = 0 on the boundary plane
+                diagonal[q] += 2.0 * c;
+              } else if (along == n_a) {
+                diagonal[q - stride] += 2.0 * c;
+              } else {
+                diagonal[q - stride] += c;
+                diagonal[q] += c;
+                w.off_diagonal.push_back({q - stride, q, c});
+              }
+            }
+          }
+          continue;
+        }
         for_each_face(g, a, first, last, [&](const Index3& f) {
           const double eps_face = 0.5 * (eps_new(f - ea) + eps_new(f));
           const double d = eps_face * area / w.a_p[a](f);
@@ -737,16 +802,17 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
 
     // Continuity residual of the predictor: the right-hand side -R.
     fill_velocity_ghosts(g, bc, eps_new.view(), w.u_star);  // boundary values and the periodic duplicate
-    for_each_cell(g, [&](const Index3& c) {
-      double r = volume * (eps_new(c) - eps_old(c)) / dt;
-      for (int a = 0; a < 3; ++a) {
-        if (!g.is_active(a)) continue;
-        const Index3 e = unit_index(a);
-        const auto face_eps = [&](const Index3& f) { return 0.5 * (eps_new(f - e) + eps_new(f)); };
-        r += g.face_area(a) * (face_eps(c + e) * w.u_star[a](c + e) - face_eps(c) * w.u_star[a](c));
+    {
+      const Rows rows = cell_rows(g);
+      double* rhs = w.rhs.data();
+#pragma omp parallel num_threads(s.threads) if (s.threads > 1)
+      {
+        const int team = omp_get_num_threads(), me = omp_get_thread_num();
+        const int begin = static_cast<int>(static_cast<long>(rows.count) * me / team);
+        const int end = static_cast<int>(static_cast<long>(rows.count) * (me + 1) / team);
+        continuity_rows(g, eps_new, eps_old, w.eps_face_new, w.u_star, dt, begin, end, -1.0, rhs);  // -R
       }
-      w.rhs[row_of(g, c)] = -r;
-    });
+    }
 
     int iterations = 0;
     double error = 0.0;
@@ -779,10 +845,15 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
             info = Eigen::NumericalIssue;
             break;
           }
-          for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])] = w.rhs[r];
-          w.band.solve({w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())},
-                       {w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())});
-          for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.solution[r] = w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])];
+          if (w.band_identity) {  // the band numbering is the natural one (z the slow axis)
+            w.band.solve({w.rhs.data(), static_cast<std::size_t>(w.rhs.size())},
+                         {w.solution.data(), static_cast<std::size_t>(w.solution.size())});
+          } else {
+            for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])] = w.rhs[r];
+            w.band.solve({w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())},
+                         {w.band_rhs.data(), static_cast<std::size_t>(w.band_rhs.size())});
+            for (Eigen::Index r = 0; r < w.rhs.size(); ++r) w.solution[r] = w.band_rhs[static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)])];
+          }
           {
             Eigen::VectorXd& residual = w.band_rhs;  // A x - b with the stored entries
             residual = w.diagonal.cwiseProduct(w.solution) - w.rhs;
@@ -864,28 +935,67 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
                   ErrorKind::diverged);
     }
 
-    // Correct pressure and velocity.
-    for_each_cell(g, [&](const Index3& c) {
-      const double correction = w.solution[row_of(g, c)];
-      w.p_corr(c) = correction;
-      state.pressure(c) += correction;
-    });
-    fill_pressure_ghosts(g, bc, w.p_corr.view(), true);
-    fill_pressure_ghosts(g, bc, state.pressure.view());
+    // Correct pressure and velocity (rows split over the threads; the maxima do not depend on
+    // the thread count).
     double change = 0.0;
     double scale = inflow_scale;
-    for (int a = 0; a < 3; ++a) {
-      if (!g.is_active(a)) continue;
-      const Index3 ea = unit_index(a);
-      const auto [first, last] = w.unknown[static_cast<std::size_t>(a)];
-      Field& ua = u[a];
-      const Field& star = w.u_star[a];
-      for_each_face(g, a, first, last, [&](const Index3& f) {
-        const double corrected = star(f) - w.d_matrix[a](f) * (w.p_corr(f) - w.p_corr(f - ea));
-        change = std::max(change, std::abs(corrected - ua(f)));
-        scale = std::max(scale, std::abs(corrected));
-        ua(f) = corrected;
-      });
+    {
+      const Rows rows = cell_rows(g);
+      const Layout& lc = w.p_corr.layout();
+      const double* solution = w.solution.data();
+      double* p_corr = w.p_corr.values().data();
+      double* pressure = state.pressure.values().data();
+      std::array<Rows, 3> face_rows{Rows({0, 0, 0}, {-1, -1, -1}), Rows({0, 0, 0}, {-1, -1, -1}), Rows({0, 0, 0}, {-1, -1, -1})};
+      for (int a = 0; a < 3; ++a) {
+        if (!g.is_active(a)) continue;
+        const auto sa = static_cast<std::size_t>(a);
+        Index3 lo{0, 0, 0}, hi{g.cells[0] - 1, g.cells[1] - 1, g.cells[2] - 1};
+        lo[sa] = w.unknown[sa][0];
+        hi[sa] = w.unknown[sa][1];
+        face_rows[sa] = Rows(lo, hi);
+      }
+#pragma omp parallel num_threads(s.threads) if (s.threads > 1) reduction(max : change, scale)
+      {
+#pragma omp for schedule(static)
+        for (int row = 0; row < rows.count; ++row) {
+          const Index3 c0 = rows.start(row);
+          const std::ptrdiff_t pc = lc.index(c0);
+          const std::ptrdiff_t r0 = static_cast<std::ptrdiff_t>(g.cells[0]) * row;  // row_of(c0)
+#pragma omp simd
+          for (int i = 0; i < rows.length; ++i) {
+            p_corr[pc + i] = solution[r0 + i];
+            pressure[pc + i] += solution[r0 + i];
+          }
+        }
+#pragma omp single
+        {
+          fill_pressure_ghosts(g, bc, w.p_corr.view(), true);
+          fill_pressure_ghosts(g, bc, state.pressure.view());
+        }
+        for (int a = 0; a < 3; ++a) {
+          if (!g.is_active(a)) continue;
+          const auto sa = static_cast<std::size_t>(a);
+          const Rows& fr = face_rows[sa];
+          const Layout& la = u[a].layout();
+          double* ua = u[a].values().data();
+          const double* star = w.u_star[a].values().data();
+          const double* d = w.d_matrix[a].values().data();
+          const std::ptrdiff_t cs = lc.stride[sa];
+#pragma omp for schedule(static) nowait
+          for (int row = 0; row < fr.count; ++row) {
+            const Index3 f0 = fr.start(row);
+            const std::ptrdiff_t p = la.index(f0);
+            const std::ptrdiff_t c = lc.index(f0);
+#pragma omp simd reduction(max : change, scale)
+            for (int i = 0; i < fr.length; ++i) {
+              const double corrected = star[p + i] - d[p + i] * (p_corr[c + i] - p_corr[c + i - cs]);
+              change = std::max(change, std::abs(corrected - ua[p + i]));
+              scale = std::max(scale, std::abs(corrected));
+              ua[p + i] = corrected;
+            }
+          }
+        }
+      }
     }
     fill_velocity_ghosts(g, bc, eps_new.view(), u);
     report.outer_iterations = outer + 1;
@@ -924,17 +1034,8 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
                 "reduce the time step or raise max_outer_iterations", ErrorKind::diverged);
 
   // Mass residual of the corrected field.
-  double mass = 0.0;
-  for_each_cell(g, [&](const Index3& c) {
-    double r = volume * (eps_new(c) - eps_old(c)) / dt;
-    for (int a = 0; a < 3; ++a) {
-      if (!g.is_active(a)) continue;
-      const Index3 e = unit_index(a);
-      const auto face_eps = [&](const Index3& f) { return 0.5 * (eps_new(f - e) + eps_new(f)); };
-      r += g.face_area(a) * (face_eps(c + e) * u[a](c + e) - face_eps(c) * u[a](c));
-    }
-    mass = std::max(mass, std::abs(r));
-  });
+  continuity_rows(g, eps_new, eps_old, w.eps_face_new, u, dt, 0, cell_rows(g).count, 1.0, w.rhs.data());
+  const double mass = w.rhs.size() > 0 ? w.rhs.cwiseAbs().maxCoeff() : 0.0;
   double min_area = 1e300;
   for (int a = 0; a < 3; ++a)
     if (g.is_active(a)) min_area = std::min(min_area, g.face_area(a));
