@@ -153,6 +153,10 @@ DpmCase read_dpm_case(config::CaseFile& file) {
   gs.fail_if_not_converged = dpm_table.boolean("gas_require_convergence", gs.fail_if_not_converged);
   gs.pressure_solver = lookup(fluid::pressure_solvers, dpm_table.string("gas_pressure_solver", "auto"),
                               "pressure solver", dpm_table.where("gas_pressure_solver"));
+  // OpenMP threads of the gas solver's loops (the band solves stay serial); the results are the
+  // same bits for any count (GasSolver.TwoThreadsGiveTheSameBitsAsOne). Default 1: on busy cores
+  // a second thread waits for a descheduled one (docs/fluid.md).
+  gs.threads = static_cast<int>(dpm_table.integer("gas_threads", 1, config::Range::closed(1, 1024)));
   d.settle_time = root.table("settle").number("time", 0.0, config::Range::non_negative());
   file.check_unused();
 

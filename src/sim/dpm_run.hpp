@@ -10,6 +10,7 @@
 //         gas_outer_iterations = 20, gas_outer_tolerance = 1e-6   the gas solver's outer iterations
 //         gas_require_convergence = true   false: accept the last iterate (a fixed iteration count)
 //         gas_pressure_solver = "auto"     one of fluid::pressure_solvers
+//         gas_threads = 1                  OpenMP threads of the gas solver's loops (same results)
 // The bottom is a gas distributor (inlet of gas.superficial_velocity, or u_mf(Ergun, eps 0.4, the
 // first particle's diameter and density) + gas.excess_velocity), the top an outlet, sides no-slip.
 // Time 0 of the outputs is the moment the gas is switched on (after the settling stage).

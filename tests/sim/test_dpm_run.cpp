@@ -198,15 +198,20 @@ TEST(DpmRun, ReadsTheGasIterationAndPressureSolverKeys) {
   const DpmCase d = read_dpm_case(defaults);
   EXPECT_TRUE(d.gas_solver.fail_if_not_converged);
   EXPECT_EQ(d.gas_solver.pressure_solver, fluid::PressureSolver::automatic);
+  EXPECT_EQ(d.gas_solver.threads, 1);
   auto fixed = config::CaseFile::from_string(
-      with_dpm_keys("gas_outer_iterations = 2\ngas_require_convergence = false\ngas_pressure_solver = \"lagged_banded\"\n"),
+      with_dpm_keys("gas_outer_iterations = 2\ngas_require_convergence = false\ngas_pressure_solver = \"lagged_banded\"\n"
+                    "gas_threads = 2\n"),
       "dpm.toml", dir.path());
   const DpmCase f = read_dpm_case(fixed);
   EXPECT_EQ(f.gas_solver.max_outer_iterations, 2);
   EXPECT_FALSE(f.gas_solver.fail_if_not_converged);
   EXPECT_EQ(f.gas_solver.pressure_solver, fluid::PressureSolver::lagged_banded);
+  EXPECT_EQ(f.gas_solver.threads, 2);
   auto bad = config::CaseFile::from_string(with_dpm_keys("gas_pressure_solver = \"lu\"\n"), "dpm.toml", dir.path());
   EXPECT_THROW(read_dpm_case(bad), Error);
+  auto no_threads = config::CaseFile::from_string(with_dpm_keys("gas_threads = 0\n"), "dpm.toml", dir.path());
+  EXPECT_THROW(read_dpm_case(no_threads), Error);
 }
 
 TEST(DpmRun, RefusesAMisspeltKey) {
