@@ -374,12 +374,12 @@ MixingTime fit_mixing_time(std::span<const double> time, std::span<const double>
       const double f = (exponential.rss - oscillating.rss) / (oscillating.rss / d2);
       const double p = oscillating.rss > 0 ? f_test_p_value(f, 1.0, d2) : (exponential.rss > 0 ? 0.0 : 1.0);
       out.oscillation_p_value = p;
-      // ... and only when the data reach the first overshoot (omega t = pi/2, where cos turns
-      // negative and M passes 1): an oscillating fit whose first overshoot lies beyond the last
-      // point describes no oscillation in the data, only a slow start (cos(omega t) ~ 1 -
-      // (omega t)^2 / 2), and its free-asymptote check is then degenerate (the "asymptote" is the
-      // midline of a cosine the data show a quarter of).
-      const bool overshoot_seen = std::abs(oscillating.p[2]) * span > 0.5 * std::numbers::pi;
+      // ... and only when the data reach the peak of the first overshoot (omega t = pi; M passes 1
+      // at omega t = pi/2): an oscillating fit whose first overshoot lies beyond the last point
+      // describes no oscillation in the data, only a slow start (cos(omega t) ~ 1 - (omega t)^2 /
+      // 2), and its free-asymptote check is then degenerate (the "asymptote" is the midline of a
+      // cosine of which the data show a quarter or half).
+      const bool overshoot_seen = std::abs(oscillating.p[2]) * span >= std::numbers::pi;
       if (p < 0.01 && oscillating.converged && overshoot_seen) {
         chosen = oscillating;
         out.model = FitModel::oscillating;
@@ -435,7 +435,12 @@ MixingTime fit_mixing_time(std::span<const double> time, std::span<const double>
     append(out.note, "the fit parameters are not determined by the data (singular normal matrix), no t95");
     return out;
   }
-  if (out.free_asymptote && *out.free_asymptote < 0.95 &&
+  // A curve whose last quarter is mixed (mean at least 0.95) approaches 1 whatever a free
+  // asymptote says.
+  const std::size_t quarter = std::max<std::size_t>(n / 4, 1);
+  double last_quarter = 0.0;
+  for (std::size_t i = n - quarter; i < n; ++i) last_quarter += y[i] / static_cast<double>(quarter);
+  if (last_quarter < 0.95 && out.free_asymptote && *out.free_asymptote < 0.95 &&
       1.0 - *out.free_asymptote > 3.0 * *out.free_asymptote_stderr) {
     if (still_rising(t, y)) {
       // A curve cut off while it still climbs: the free asymptote only extrapolates its last values.
@@ -468,7 +473,7 @@ MixingTime fit_mixing_time(std::span<const double> time, std::span<const double>
                          " s from the first point), no t95");
     return out;
   }
-  if (out.free_asymptote && 1.0 - *out.free_asymptote > 3.0 * *out.free_asymptote_stderr) {
+  if (last_quarter < 0.95 && out.free_asymptote && 1.0 - *out.free_asymptote > 3.0 * *out.free_asymptote_stderr) {
     append(out.note, "caution: the curve levels off at " + number(*out.free_asymptote) + ", significantly below 1");
   }
   if (t95 > span) append(out.note, "caution: t95 is extrapolated beyond the last point");

@@ -102,7 +102,7 @@ TEST(Fit, ASlowStartIsNotAnOscillation) {
   // overshoot: automatic keeps the exponential model and gives its t95.
   const auto c = sample(0, 2, 201, [](double t) { return 1 - std::exp(-(t / 1.2) * (t / 1.2)); });
   const MixingTime osc = fit_mixing_time(c.t, c.m, FitModel::oscillating);
-  EXPECT_LT(std::abs(osc.omega) * 2.0, 0.5 * std::numbers::pi) << "the oscillating fit reaches its first overshoot";
+  EXPECT_LT(std::abs(osc.omega) * 2.0, std::numbers::pi) << "the data reach the oscillating fit's first overshoot";
   const MixingTime r = fit_mixing_time(c.t, c.m, FitModel::automatic);
   EXPECT_EQ(r.model, FitModel::exponential);
   ASSERT_TRUE(r.oscillation_p_value);
@@ -111,6 +111,18 @@ TEST(Fit, ASlowStartIsNotAnOscillation) {
   const MixingTime e = fit_mixing_time(c.t, c.m, FitModel::exponential);
   ASSERT_TRUE(e.t95);
   EXPECT_DOUBLE_EQ(*r.t95, *e.t95);
+}
+
+TEST(Fit, AMixedCurveIsNotRefusedByItsFreeAsymptote) {
+  // Mixed by 2 s (the last quarter above 0.95): whatever the free-asymptote fit of the slow-start
+  // shape says, the curve approaches 1 and has a t95 (here the exponential fit's).
+  const auto c = sample(0, 3, 151, [](double t) { return 1 - std::exp(-(t / 0.9) * (t / 0.9)); });
+  for (FitModel model : {FitModel::exponential, FitModel::oscillating, FitModel::automatic}) {
+    const MixingTime r = fit_mixing_time(c.t, c.m, model);
+    EXPECT_TRUE(r.t95) << r.note;
+    EXPECT_EQ(r.note.find("levels off"), std::string::npos) << r.note;
+    EXPECT_EQ(r.note.find("still rising"), std::string::npos) << r.note;
+  }
 }
 
 TEST(Fit, NoT95ForAGrowingDeviationTooFewPointsOrFarExtrapolation) {
