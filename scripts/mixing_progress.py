@@ -16,33 +16,30 @@ import pathlib
 import sys
 
 
-def end_values(path, window):
-    rows = list(csv.DictReader(open(path)))
-    t_end = max(float(r["time"]) for r in rows)
+SHORT = {"average_height": "AH", "lacey": "L", "nearest_neighbours": "NN", "neighbour_distance": "ND"}
+
+
+def window_means(rows, lo, hi):
+    """The mean index per (method, axis) over the rows with lo <= time <= hi."""
     sums = {}
     for r in rows:
-        if float(r["time"]) >= t_end - window - 1e-9:
+        if lo - 1e-9 <= float(r["time"]) <= hi + 1e-9:
             key = (r["method"], r["axis"])
             s, n = sums.get(key, (0.0, 0))
             sums[key] = (s + float(r["index"]), n + 1)
-    return t_end, {k: s / n for k, (s, n) in sums.items()}
+    return {k: s / n for k, (s, n) in sums.items()}
+
+
+def end_values(path, window):
+    rows = list(csv.DictReader(open(path)))
+    t_end = max(float(r["time"]) for r in rows)
+    return t_end, window_means(rows, t_end - window, t_end)
 
 
 def values_at(path, times, window):
     rows = list(csv.DictReader(open(path)))
     t_end = max(float(r["time"]) for r in rows)
-    out = {}
-    for t in times:
-        if t > t_end + 1e-9:
-            continue
-        sums = {}
-        for r in rows:
-            if abs(float(r["time"]) - t) <= window / 2 + 1e-9:
-                key = (r["method"], r["axis"])
-                s, n = sums.get(key, (0.0, 0))
-                sums[key] = (s + float(r["index"]), n + 1)
-        out[t] = {k: s / n for k, (s, n) in sums.items()}
-    return t_end, out
+    return t_end, {t: window_means(rows, t - window / 2, t + window / 2) for t in times if t <= t_end + 1e-9}
 
 
 def main():
@@ -58,27 +55,18 @@ def main():
     if a.at:
         times = [float(t) for t in a.at.split(",")]
         table = [(p.parent.name, *values_at(p, times, a.window)) for p in cases]
-        keys = sorted({k for _, _, v in table for at in v.values() for k in at})
-        short = {"average_height": "AH", "lacey": "L", "nearest_neighbours": "NN",
-                 "neighbour_distance": "ND"}
-        head = [f"{short.get(m, m)} {ax}" for m, ax in keys]
-        print("| case | t end (s) | t (s) | " + " | ".join(head) + " |")
-        print("|---|---|---|" + "---|" * len(head))
-        for name, t_end, v in table:
-            for t in times:
-                cells = [f"{v[t][k]:.3f}" if t in v and k in v[t] else "" for k in keys]
-                print(f"| {name} | {t_end:.2f} | {t:g} | " + " | ".join(cells) + " |")
-        return
-    table = [(p.parent.name, *end_values(p, a.window)) for p in cases]
-    keys = sorted({k for _, _, v in table for k in v})
-    short = {"average_height": "AH", "lacey": "L", "nearest_neighbours": "NN",
-             "neighbour_distance": "ND"}
-    head = [f"{short.get(m, m)} {ax}" for m, ax in keys]
-    print("| case | t end (s) | " + " | ".join(head) + " |")
-    print("|---|---|" + "---|" * len(head))
-    for name, t_end, v in table:
+        rows = [(name, t_end, f"{t:g}", v.get(t, {})) for name, t_end, v in table for t in times]
+    else:
+        rows = [(p.parent.name, *end_values(p, a.window)) for p in cases]
+        rows = [(name, t_end, None, v) for name, t_end, v in rows]
+    keys = sorted({k for *_, v in rows for k in v})
+    head = [f"{SHORT.get(m, m)} {ax}" for m, ax in keys]
+    at = " t (s) |" if a.at else ""
+    print(f"| case | t end (s) |{at} " + " | ".join(head) + " |")
+    print("|---|---|" + ("---|" if a.at else "") + "---|" * len(head))
+    for name, t_end, t, v in rows:
         cells = [f"{v[k]:.3f}" if k in v else "" for k in keys]
-        print(f"| {name} | {t_end:.2f} | " + " | ".join(cells) + " |")
+        print(f"| {name} | {t_end:.2f} |" + (f" {t} |" if t else "") + " " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
