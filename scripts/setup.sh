@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # bench/
   gnuplot-nox          # PNG plots of mixing curves and fits
+  python3              # the study analysis scripts in scripts/ and their test
 )
 
 missing=()
