@@ -173,6 +173,47 @@ void PressureSystem2D(benchmark::State& bench) {
 }
 BENCHMARK(PressureSystem2D)->ArgNames({"banded"})->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// The band factor and one solve alone, for the pressure matrices of the paper's grids: range(0)
+// cells, range(1) bandwidth (2400, 20: the 20 x 120 TFM/gas grid; 6000, 100: the 10 x 10 x 60
+// CFD-DEM grid). A 5- or 7-point-like SPD matrix (coupling to the neighbours at 1 and b).
+BandedCholesky band_fixture(std::size_t n, std::size_t b) {
+  BandedCholesky band(n, b);
+  Rng rng{5};
+  for (std::size_t j = 0; j < n; ++j) band.add_lower(j, j, 1e-3);
+  for (std::size_t j = 0; j < n; ++j)
+    for (const std::size_t offset : {std::size_t{1}, b}) {
+      if (j + offset >= n) continue;
+      const double c = 1.0 + 9.0 * rng.uniform();
+      band.add_lower(j, j, c);
+      band.add_lower(j + offset, j + offset, c);
+      band.add_lower(j + offset, j, -c);
+    }
+  return band;
+}
+void BandFactor(benchmark::State& bench) {
+  const auto n = static_cast<std::size_t>(bench.range(0)), b = static_cast<std::size_t>(bench.range(1));
+  const BandedCholesky matrix = band_fixture(n, b);
+  BandedCholesky band = matrix;
+  for (auto _ : bench) {
+    bench.PauseTiming();
+    band = matrix;
+    bench.ResumeTiming();
+    benchmark::DoNotOptimize(band.factorize());
+  }
+}
+void BandSolve(benchmark::State& bench) {
+  const auto n = static_cast<std::size_t>(bench.range(0)), b = static_cast<std::size_t>(bench.range(1));
+  BandedCholesky band = band_fixture(n, b);
+  band.factorize();
+  std::vector<double> rhs(n, 1.0), x(n);
+  for (auto _ : bench) {
+    band.solve(rhs, x);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BandFactor)->ArgNames({"n", "b"})->Args({2400, 20})->Args({6000, 100})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BandSolve)->ArgNames({"n", "b"})->Args({2400, 20})->Args({6000, 100})->Unit(benchmark::kMicrosecond);
+
 // The DPM paper case's 10 x 10 x 60 grid with its gas settings (dt 1e-4 s, tolerances 1e-6, 1e-10).
 void Step3DDpm(benchmark::State& s) {
   run(s, Grid::box(bed_2d, 10, 10, 60), static_cast<PressureSolver>(s.range(0)), 20, true);
@@ -189,7 +230,7 @@ BENCHMARK(Step2DThreads)->ArgNames({"threads"})->Arg(1)->Arg(2)->UseRealTime()->
 BENCHMARK(Step3DDpmThreads)->ArgNames({"threads"})->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 // range(0): PressureSolver (0 auto, 1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded); range(1): max outer iterations.
-BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
+BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
 BENCHMARK(Step3DDpm)->ArgNames({"solver"})->Arg(0)->Arg(4)->Arg(5)->Arg(6)->Unit(benchmark::kMillisecond);
 BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
 

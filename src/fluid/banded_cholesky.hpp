@@ -50,13 +50,15 @@ class BandedCholesky {
  private:
   std::size_t n_ = 0, b_ = 0;
   std::size_t width_ = 0;   // b rounded up to a multiple of 8
-  std::size_t stride_ = 0;  // per column: width_ + 8 entries (room for the padded reads)
+  std::size_t stride_ = 0;  // per column: width_ + 16 entries (room for the padded reads)
   std::vector<double> diagonal_;  // A(j, j), then L(j, j)
   std::vector<double> inverse_pivot_;  // 1 / L(j, j)
   std::vector<double> below_;  // column j at j * stride_
-  // Row j of L left of the diagonal, L(j, j - width_ + u) at j * width_ + u (zero outside the
-  // band): the backward solve then runs as contiguous updates too, not as dot products whose
-  // sums wait for the previous row (measured 2x faster solves on 20 x 120).
+  // Row j of L left of the diagonal, L(j, j - width_ + u) at 8 + j * stride_ + u (zero outside
+  // the band, and zero for u = -8..-1, read by the blocked backward solve: the padding of the
+  // row before, or the 8 leading zeros):
+  // the backward solve then runs as contiguous updates too, not as dot products whose sums wait
+  // for the previous row (measured 2x faster solves on 20 x 120).
   std::vector<double> rows_;
   mutable std::vector<double> work_;  // the solution, zero-padded by width_ on both sides
   bool factorized_ = false;

@@ -32,8 +32,9 @@ std::vector<std::vector<double>> dense_cholesky(std::vector<std::vector<double>>
 }
 
 TEST(BandedCholesky, FactorAndSolveMatchADenseCholesky) {
-  for (const std::size_t bandwidth : {std::size_t{1}, std::size_t{7}, std::size_t{20}}) {
-    const std::size_t n = 61;
+  // n from 61 to 64 and n < 4: every tail of the four-column blocks; bandwidth 100 as in 3D
+  for (const auto& [n, bandwidth] : std::vector<std::pair<std::size_t, std::size_t>>{
+           {61, 1}, {61, 7}, {61, 20}, {62, 20}, {63, 20}, {64, 20}, {62, 3}, {3, 2}, {2, 1}, {250, 100}, {251, 100}}) {
     Rng rng(17);
     std::vector<std::vector<double>> dense(n, std::vector<double>(n, 0.0));
     BandedCholesky band(n, bandwidth);
@@ -58,7 +59,7 @@ TEST(BandedCholesky, FactorAndSolveMatchADenseCholesky) {
       residual += r * r;
       norm += b[i] * b[i];
     }
-    EXPECT_LT(std::sqrt(residual / norm), 1e-14) << "bandwidth " << bandwidth;
+    EXPECT_LT(std::sqrt(residual / norm), 1e-14) << "n " << n << ", bandwidth " << bandwidth;
   }
 }
 
