@@ -5,7 +5,7 @@
 // PressureSystem2D: the 20 x 120 pressure matrix alone (one factorisation, three solves).
 // Step2DThreads, Step3DDpmThreads: GasSolverSettings::threads = 1, 2 (wall and process CPU time).
 // The issue-4 figures (bench/results/fluid.md):
-//   bench_fluid --benchmark_filter='Step2D/solver:0/|Step3D/solver:0/|Step3DDpm/solver:0|PressureSystem2D' --benchmark_min_time=2
+//   bench_fluid --benchmark_filter='Step2D/solver:0/|Step3D/solver:0/|Step3DDpm/solver:0/outer:20|Step3DDpm/solver:6/outer:1|PressureSystem2D' --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -214,9 +214,10 @@ void BandSolve(benchmark::State& bench) {
 BENCHMARK(BandFactor)->ArgNames({"n", "b"})->Args({2400, 20})->Args({6000, 100})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BandSolve)->ArgNames({"n", "b"})->Args({2400, 20})->Args({6000, 100})->Unit(benchmark::kMicrosecond);
 
-// The DPM paper case's 10 x 10 x 60 grid with its gas settings (dt 1e-4 s, tolerances 1e-6, 1e-10).
+// The DPM paper case's 10 x 10 x 60 grid with its gas settings (dt 1e-4 s, tolerances 1e-6, 1e-10);
+// range(1) the outer iterations (1: the paper case's non-iterative step, not required to converge).
 void Step3DDpm(benchmark::State& s) {
-  run(s, Grid::box(bed_2d, 10, 10, 60), static_cast<PressureSolver>(s.range(0)), 20, true);
+  run(s, Grid::box(bed_2d, 10, 10, 60), static_cast<PressureSolver>(s.range(0)), static_cast<int>(s.range(1)), true);
 }
 
 // GasSolverSettings::threads = range(0) (default solver): wall time and the CPU time of all threads.
@@ -231,7 +232,7 @@ BENCHMARK(Step3DDpmThreads)->ArgNames({"threads"})->Arg(1)->Arg(2)->UseRealTime(
 
 // range(0): PressureSolver (0 auto, 1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded); range(1): max outer iterations.
 BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
-BENCHMARK(Step3DDpm)->ArgNames({"solver"})->Arg(0)->Arg(4)->Arg(5)->Arg(6)->Unit(benchmark::kMillisecond);
+BENCHMARK(Step3DDpm)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({4, 20})->Args({5, 20})->Args({6, 20})->Args({6, 1})->Args({5, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
 
 }  // namespace

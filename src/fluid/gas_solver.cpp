@@ -137,8 +137,45 @@ struct GasSolver::Workspace {
     double c;
   };
   std::vector<Coupling> off_diagonal;
+  std::vector<std::size_t> matrix_slots;  // lagged_banded: where each list entry goes in matrix
   bool pinned = false;  // no outlet: the pressure level is fixed in cell 0
 };
+
+// lagged_banded: the CG matrix, in the band numbering of its preconditioner, from the lists of
+// diagonal and coupling entries. The pattern is the same every step: the first step sets it up
+// from triplets and records where each list entry goes; later steps write the values in place
+// (the same sums in the same order as the triplets would give).
+void GasSolver::fill_band_numbered_matrix(Workspace& w) {
+  const auto n = w.diagonal.size();
+  const auto position = [&](Eigen::Index r) { return static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)]); };
+  const std::size_t slots = static_cast<std::size_t>(n) + 2 * w.off_diagonal.size();
+  if (w.matrix_slots.size() != slots) {
+    w.triplets.clear();
+    for (Eigen::Index r = 0; r < n; ++r) w.triplets.emplace_back(position(r), position(r), 0.0);
+    for (const auto& e : w.off_diagonal) {
+      w.triplets.emplace_back(position(e.r), position(e.q), 0.0);
+      w.triplets.emplace_back(position(e.q), position(e.r), 0.0);
+    }
+    w.matrix.setFromTriplets(w.triplets.begin(), w.triplets.end());
+    w.matrix.makeCompressed();
+    const double* values = w.matrix.valuePtr();
+    const auto slot = [&](Eigen::Index i, Eigen::Index j) { return static_cast<std::size_t>(&w.matrix.coeffRef(i, j) - values); };
+    w.matrix_slots.clear();
+    for (Eigen::Index r = 0; r < n; ++r) w.matrix_slots.push_back(slot(position(r), position(r)));
+    for (const auto& e : w.off_diagonal) {
+      w.matrix_slots.push_back(slot(position(e.r), position(e.q)));
+      w.matrix_slots.push_back(slot(position(e.q), position(e.r)));
+    }
+  }
+  double* values = w.matrix.valuePtr();
+  std::fill(values, values + w.matrix.nonZeros(), 0.0);
+  const std::size_t* to = w.matrix_slots.data();
+  for (Eigen::Index r = 0; r < n; ++r) values[*to++] += w.diagonal[r];
+  for (const auto& e : w.off_diagonal) {
+    values[*to++] -= e.c;
+    values[*to++] -= e.c;
+  }
+}
 
 namespace {
 
@@ -641,28 +678,25 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
     // Pressure-correction matrix, once per step: sum_f eps_f A d_f (p'_P - p'_nb), d = eps_f A / a_P.
     const auto solve_start = Clock::now();
     const bool banded = s.pressure_solver == PressureSolver::banded;
+    // banded and lagged_banded: the entries as lists (diagonal, couplings) in row numbering, the
+    // others as triplets
+    const bool lists = is_banded(s.pressure_solver);
     if (outer == 0) {
       const auto n_rows = static_cast<Eigen::Index>(g.cell_count());
-      if (banded) {
+      if (lists) {
         w.diagonal.setZero(n_rows);
         w.off_diagonal.clear();
       } else {
         w.triplets.clear();
       }
-      // lagged_banded: the sparse matrix (for CG) in the band numbering of its preconditioner
-      const bool renumber = s.pressure_solver == PressureSolver::lagged_banded;
       const auto add_diagonal = [&](Eigen::Index r, double c) {
-        if (banded)
+        if (lists)
           w.diagonal[r] += c;
         else
           w.triplets.emplace_back(r, r, c);
       };
       const auto add_coupling = [&](Eigen::Index r, Eigen::Index q, double c) {
-        if (renumber) {
-          r = static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)]);
-          q = static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(q)]);
-        }
-        if (!banded) {
+        if (!lists) {
           w.triplets.emplace_back(r, r, c);
           w.triplets.emplace_back(q, q, c);
           w.triplets.emplace_back(r, q, -c);
@@ -679,7 +713,7 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
         const Index3 ea = unit_index(a);
         const double area = g.face_area(a);
         const auto [first, last] = w.unknown[sa];
-        if (banded && !bc.periodic(a)) {
+        if (lists && !bc.periodic(a)) {
           // The same entries in the same order as the general loop below, row by row over plain
           // arrays: the faces of one row along x couple cells r - stride and r (row numbering).
           Index3 lo{0, 0, 0}, hi{g.cells[0] - 1, g.cells[1] - 1, g.cells[2] - 1};
@@ -727,14 +761,15 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
           if (lower_outside || upper_outside) {  // an outlet face: p' = 0 on the boundary plane
             const Index3 inner = lower_outside ? f : f - ea;
             const Eigen::Index r = row_of(g, inner);
-            add_diagonal(renumber ? static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)]) : r, 2.0 * c);
+            add_diagonal(r, 2.0 * c);
             return;
           }
           add_coupling(row_of(g, wrap(g, bc, f - ea)), row_of(g, f), c);
         });
       }
+      if (lists && w.pinned) w.diagonal[0] += w.diagonal[0] > 0.0 ? w.diagonal[0] : 1.0;
+      if (lists && !banded) fill_band_numbered_matrix(w);
       if (banded) {
-        if (w.pinned) w.diagonal[0] += w.diagonal[0] > 0.0 ? w.diagonal[0] : 1.0;
         w.band.clear();
         for (Eigen::Index r = 0; r < n_rows; ++r) {
           const std::size_t p = w.band_position[static_cast<std::size_t>(r)];
@@ -749,16 +784,15 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
       }
     }
     if (outer == 0 && !banded) {
-      if (w.pinned) {
-        const Eigen::Index r0 = s.pressure_solver == PressureSolver::lagged_banded
-                                    ? static_cast<Eigen::Index>(w.band_position[0])
-                                    : 0;
-        double diagonal = 0.0;
-        for (const auto& t : w.triplets)
-          if (t.row() == r0 && t.col() == r0) diagonal += t.value();
-        w.triplets.emplace_back(r0, r0, diagonal > 0.0 ? diagonal : 1.0);
+      if (!lists) {
+        if (w.pinned) {
+          double diagonal = 0.0;
+          for (const auto& t : w.triplets)
+            if (t.row() == 0 && t.col() == 0) diagonal += t.value();
+          w.triplets.emplace_back(0, 0, diagonal > 0.0 ? diagonal : 1.0);
+        }
+        w.matrix.setFromTriplets(w.triplets.begin(), w.triplets.end());
       }
-      w.matrix.setFromTriplets(w.triplets.begin(), w.triplets.end());
       switch (s.pressure_solver) {
         case PressureSolver::automatic:
         case PressureSolver::conjugate_gradient_ichol: w.cg.compute(w.matrix); break;

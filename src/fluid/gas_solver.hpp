@@ -138,6 +138,7 @@ class GasSolver {
 
  private:
   struct Workspace;
+  static void fill_band_numbered_matrix(Workspace& w);
   Grid grid_;
   Boundaries boundaries_;
   GasSolverSettings settings_;
