@@ -203,16 +203,21 @@ void BandFactor(benchmark::State& bench) {
 }
 void BandSolve(benchmark::State& bench) {
   const auto n = static_cast<std::size_t>(bench.range(0)), b = static_cast<std::size_t>(bench.range(1));
+  const bool single = bench.range(2) == 1;  // the single-precision copy (lagged_banded's preconditioner)
   BandedCholesky band = band_fixture(n, b);
+  band.keep_single_precision_copy(single);
   band.factorize();
   std::vector<double> rhs(n, 1.0), x(n);
   for (auto _ : bench) {
-    band.solve(rhs, x);
+    if (single)
+      band.solve_single(rhs, x);
+    else
+      band.solve(rhs, x);
     benchmark::DoNotOptimize(x.data());
   }
 }
 BENCHMARK(BandFactor)->ArgNames({"n", "b"})->Args({2400, 20})->Args({6000, 100})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BandSolve)->ArgNames({"n", "b"})->Args({2400, 20})->Args({6000, 100})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BandSolve)->ArgNames({"n", "b", "single"})->Args({2400, 20, 0})->Args({6000, 100, 0})->Args({6000, 100, 1})->Unit(benchmark::kMicrosecond);
 
 // The DPM paper case's 10 x 10 x 60 grid with its gas settings (dt 1e-4 s, tolerances 1e-6, 1e-10);
 // range(1) the outer iterations (1: the paper case's non-iterative step, not required to converge).

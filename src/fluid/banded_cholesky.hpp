@@ -47,6 +47,15 @@ class BandedCholesky {
   /// x = A^-1 b with the factor (x may alias b).
   void solve(std::span<const double> b, std::span<double> x) const;
 
+  /// Keep a single-precision copy of the factor, written by every factorize(), for
+  /// solve_single(): half the memory traffic of solve() (the solves stream the whole factor: on
+  /// 10 x 10 x 60 it is 2 x 5.8 MB in double), with the factor's entries rounded to float (relative
+  /// 6e-8) and the arithmetic in double. For a preconditioner, not for a direct solve.
+  void keep_single_precision_copy(bool keep);
+  bool has_single_precision_copy() const { return single_; }
+  /// x ~ A^-1 b with the single-precision copy (x may alias b).
+  void solve_single(std::span<const double> b, std::span<double> x) const;
+
  private:
   std::size_t n_ = 0, b_ = 0;
   std::size_t width_ = 0;   // b rounded up to a multiple of 8
@@ -60,6 +69,8 @@ class BandedCholesky {
   // the backward solve then runs as contiguous updates too, not as dot products whose sums wait
   // for the previous row (measured 2x faster solves on 20 x 120).
   std::vector<double> rows_;
+  std::vector<float> below_single_, rows_single_;  // keep_single_precision_copy
+  bool single_ = false;
   mutable std::vector<double> work_;  // the solution, zero-padded by width_ on both sides
   bool factorized_ = false;
 };

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <istream>
 #include <ostream>
+#include <span>
 #include <string_view>
 #include <cmath>
 #include <string>
@@ -55,7 +56,11 @@ class LaggedFactor {
   Eigen::VectorXd solve(const Eigen::MatrixBase<R>& r) const {
     if (ldlt_) return ldlt_->solve(r);
     Eigen::VectorXd x = r;
-    band_->solve({x.data(), static_cast<std::size_t>(x.size())}, {x.data(), static_cast<std::size_t>(x.size())});
+    const std::span<double> v{x.data(), static_cast<std::size_t>(x.size())};
+    if (band_->has_single_precision_copy())
+      band_->solve_single(v, v);
+    else
+      band_->solve(v, v);
     return x;
   }
   Eigen::ComputationInfo info() const { return Eigen::Success; }
@@ -230,6 +235,9 @@ GasSolver::GasSolver(const Grid& grid, const Boundaries& boundaries, const GasSo
                                                                                      : PressureSolver::lagged_ldlt;
     else
       w.band = BandedCholesky(grid_.cell_count(), bandwidth);
+    // As CG's preconditioner the factor's single-precision copy: CG iterations unchanged, half the
+    // memory traffic of each preconditioner solve (bench/results/fluid.md)
+    if (settings_.pressure_solver == PressureSolver::lagged_banded) w.band.keep_single_precision_copy(true);
     w.band_identity = !w.band_position.empty();
     for (std::size_t r = 0; r < w.band_position.size(); ++r) w.band_identity = w.band_identity && w.band_position[r] == r;
   }

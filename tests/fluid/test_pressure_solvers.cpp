@@ -63,6 +63,43 @@ TEST(BandedCholesky, FactorAndSolveMatchADenseCholesky) {
   }
 }
 
+// The single-precision copy solves to float accuracy, is refreshed by every factorisation, and
+// leaves the double solve as it was.
+TEST(BandedCholesky, SinglePrecisionCopySolvesToFloatAccuracy) {
+  const std::size_t n = 203, bandwidth = 20;
+  Rng rng(23);
+  const auto fill = [&](BandedCholesky& band, double diagonal) {
+    band.clear();
+    for (std::size_t j = 0; j < n; ++j)
+      for (std::size_t i = j; i < std::min(n, j + bandwidth + 1); ++i)
+        band.add_lower(i, j, i == j ? diagonal : rng.uniform(-1.0, 1.0));
+  };
+  BandedCholesky band(n, bandwidth), plain(n, bandwidth);
+  band.keep_single_precision_copy(true);
+  ASSERT_TRUE(band.has_single_precision_copy());
+  std::vector<double> b(n), x(n), x_single(n), x_plain(n);
+  for (const double diagonal : {45.0, 80.0}) {  // a second matrix: the copy must follow it
+    Rng again = rng;
+    fill(band, diagonal);
+    rng = again;
+    fill(plain, diagonal);
+    ASSERT_TRUE(band.factorize());
+    ASSERT_TRUE(plain.factorize());
+    for (double& v : b) v = rng.uniform(-1.0, 1.0);
+    band.solve(b, x);
+    plain.solve(b, x_plain);
+    band.solve_single(b, x_single);
+    double difference = 0.0, norm = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_EQ(x[i], x_plain[i]);
+      difference = std::max(difference, std::abs(x_single[i] - x[i]));
+      norm = std::max(norm, std::abs(x[i]));
+    }
+    EXPECT_LT(difference / norm, 1e-6) << "diagonal " << diagonal;
+    EXPECT_GT(difference / norm, 1e-12) << "the copy is in single precision";
+  }
+}
+
 TEST(BandedCholesky, RefusesAMatrixThatIsNotPositiveDefinite) {
   BandedCholesky band(3, 1);
   band.add_lower(0, 0, 1.0);
