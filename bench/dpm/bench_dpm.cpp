@@ -38,7 +38,7 @@ double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC
 struct Split {
   double wall = 0.0, cpu = 0.0, dem = 0.0, mapping = 0.0, gas = 0.0, simulated = 0.0;
   double dem_cpu = 0.0, mapping_cpu = 0.0, gas_cpu = 0.0;
-  long steps = 0, outer = 0;
+  long steps = 0, outer = 0, pressure = 0;
   long long dem_steps = 0, list_builds = 0;
 };
 
@@ -56,6 +56,7 @@ Split time_steps(dpm::CoupledSolver& solver, double dt, long steps) {
     s.mapping_cpu += r.mapping_cpu_seconds;
     s.gas_cpu += r.gas_cpu_seconds;
     s.outer += r.gas.outer_iterations;
+    s.pressure += r.gas.pressure_iterations;
   }
   s.wall = std::chrono::duration<double>(Clock::now() - t0).count();
   s.cpu = cpu_seconds() - c0;
@@ -68,8 +69,9 @@ Split time_steps(dpm::CoupledSolver& solver, double dt, long steps) {
 
 void print(const char* what, const Split& s, std::size_t particles) {
   const double per = 1.0 / s.simulated;
-  fmt::print("{}: {} particles, {} gas steps ({:.4g} s simulated), {:.2f} outer iterations per step\n", what, particles,
-             s.steps, s.simulated, static_cast<double>(s.outer) / static_cast<double>(s.steps));
+  fmt::print("{}: {} particles, {} gas steps ({:.4g} s simulated), {:.2f} outer and {:.2f} pressure iterations per step\n",
+             what, particles, s.steps, s.simulated, static_cast<double>(s.outer) / static_cast<double>(s.steps),
+             static_cast<double>(s.pressure) / static_cast<double>(s.steps));
   fmt::print("  per simulated second: wall {:.1f} s (DEM {:.1f} s, mapping {:.1f} s, gas {:.1f} s), process CPU {:.1f} s "
              "(DEM {:.1f} s, mapping {:.1f} s, gas {:.1f} s)\n",
              s.wall * per, s.dem * per, s.mapping * per, s.gas * per, s.cpu * per, s.dem_cpu * per, s.mapping_cpu * per,

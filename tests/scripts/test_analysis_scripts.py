@@ -6,6 +6,8 @@
   writes) with a bed of solids fraction 0.5 up to row 12, one void of 2 x 2 cells and one of 1 cell:
   bed height, void fraction, count and equivalent diameters by hand, the two-phase value from them.
 - extrapolated_t95.py: an exact M = 1 - 0.8 exp(-2 t) over 3 s; eq. 26 gives ln(16)/2 = 1.386 s.
+- merge_reports.py: two hand-written reports (cases 2e5, 32e5 and 32e5, 64e5): the merged tables
+  hold each case once, sorted by pressure, the repeated case from the second report.
 
 Usage: test_analysis_scripts.py SCRIPTS_DIR BEDMIX_BINARY (exit 0 pass, 1 fail, 77 skip).
 """
@@ -112,6 +114,41 @@ with tempfile.TemporaryDirectory() as tmp:
         else:
             check("t95 (s)", float(m.group(1)), math.log(16) / 2, 0.005)
             check("t95 / span", float(m.group(3)), math.log(16) / 2 / 3, 0.05)
+
+    # merge_reports.py
+    def report(name, rows):
+        folder = pathlib.Path(tmp) / name
+        folder.mkdir()
+        with open(folder / "mixing_times.csv", "w") as f:
+            f.write("case,gas.pressure,method,axis,variant,model,t95_s,t95_stderr_s,note\n")
+            for p, t in rows:
+                f.write(f"gas.pressure={p},{p},lacey,z,,exp,{t},0.1,\n")
+        with open(folder / "average_mixing_times.csv", "w") as f:
+            f.write("case,gas.pressure,vertical_t95_s,vertical_methods,horizontal_t95_s,horizontal_methods\n")
+            for p, t in rows:
+                f.write(f"gas.pressure={p},{p},{t},1,,0\n")
+        with open(folder / "bed.csv", "w") as f:
+            f.write("case,gas.pressure,mean_bed_height_m,mean_bed_solids_fraction,mean_pressure_drop_Pa,"
+                    "mean_particle_height_m,source,rows\n")
+            for p, t in rows:
+                f.write(f"gas.pressure={p},{p},0.03,0.45,131,,timeseries.csv,10\n")
+        return folder
+    first = report("part1", [("32e5", 5.0), ("2e5", 9.0)])
+    second = report("part2", [("64e5", 7.0), ("32e5", 4.5)])
+    merged = pathlib.Path(tmp) / "merged"
+    run(scripts / "merge_reports.py", first, second, "--out", merged)
+    if (merged / "average_mixing_times.csv").exists():
+        lines = (merged / "average_mixing_times.csv").read_text().splitlines()[1:]
+        got = [(l.split(",")[1], l.split(",")[2]) for l in lines]
+        if got != [("2e5", "9.0"), ("32e5", "4.5"), ("64e5", "7.0")]:
+            failures.append(f"merged means {got} instead of 2e5 9.0, 32e5 4.5 (second report), 64e5 7.0")
+        summary = (merged / "summary.md").read_text()
+        if "| 32e5 | 4.5 (1) | none (0) |" not in summary:
+            failures.append(f"no merged row for 32e5 in summary.md:\n{summary}")
+        if not (merged / "figures/t95_vertical.gp").exists():
+            failures.append("no figure script")
+    else:
+        failures.append("merge_reports.py wrote no average_mixing_times.csv")
 
 for f in failures:
     print("FAIL:", f)
