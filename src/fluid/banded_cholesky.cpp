@@ -90,7 +90,7 @@ BandedCholesky::BandedCholesky(std::size_t n, std::size_t bandwidth)
     : n_(n),
       b_(std::min(bandwidth, n > 0 ? n - 1 : 0)),
       width_(round_up(b_)),
-      stride_(width_ + 2 * simd_width),
+      stride_(round_up(b_ + 11)),  // the blocked loops read up to b + 10 past a column start
       diagonal_(n, 0.0),
       inverse_pivot_(n, 0.0),
       below_(n * stride_, 0.0),
@@ -157,7 +157,7 @@ bool BandedCholesky::factorize() {
     const double* __restrict c3 = c2 + stride_;
     // Column j + 4 + k gets L(j + 4 + k + 1 + t, j + q) L(j + 4 + k, j + q) summed over q, with
     // L(j + 4 + k, j + q) = c_q[3 + k - q] and L(j + 5 + k + t, j + q) = c_q[4 + k + t - q]
-    // (zero past the band: the column padding, 16 entries, covers the reads).
+    // (zero past the band: the reads end at entry b + 9, inside the column's padded stride).
     const std::size_t columns = std::min(b_, n_ - j - 4);
     for (std::size_t k = 0; k < columns; ++k) {
       const double l0 = c0[3 + k], l1 = c1[2 + k], l2 = c2[1 + k], l3 = c3[k];

@@ -59,7 +59,7 @@ class BandedCholesky {
  private:
   std::size_t n_ = 0, b_ = 0;
   std::size_t width_ = 0;   // b rounded up to a multiple of 8
-  std::size_t stride_ = 0;  // per column: width_ + 16 entries (room for the padded reads)
+  std::size_t stride_ = 0;  // per column: b + 11 rounded up to 8 (room for the padded reads, >= width_ + 4)
   std::vector<double> diagonal_;  // A(j, j), then L(j, j)
   std::vector<double> inverse_pivot_;  // 1 / L(j, j)
   std::vector<double> below_;  // column j at j * stride_
