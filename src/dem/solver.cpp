@@ -147,7 +147,7 @@ void Solver::advance(double dt_fluid, int substeps) {
     throw Error(fmt::format("a fluid step needs at least one DEM sub-step, got {}", substeps), "dem.substeps",
                 "give substeps >= 1");
   const double dt = dt_fluid / substeps;
-  for (int s = 0; s < substeps; ++s) step(dt);
+  for (int s = 0; s < substeps;) s += run_steps(dt, substeps - s);
 }
 
 void Solver::ensure_forces() {
@@ -157,7 +157,7 @@ void Solver::ensure_forces() {
     v_half_ = particles_.v;
     omega_half_ = particles_.omega;
   }
-  compute_forces<false>(0.0, 0.0);
+  compute_forces(0.0, 0.0);
   forces_valid_ = true;
 }
 
@@ -167,56 +167,108 @@ namespace {
 inline double larger_move(double so_far, double m2) {
   return std::isnan(m2) ? std::numeric_limits<double>::infinity() : (m2 > so_far ? m2 : so_far);
 }
+
+[[noreturn]] void throw_too_many_walls(double time) {
+  throw Error(fmt::format("a particle touches more than {} walls at once at t = {:.6g} s", Solver::max_wall_contacts, time),
+              "walls", "remove plane walls that meet at acute angles, or keep particles out of such corners",
+              ErrorKind::runtime);
+}
 }  // namespace
 
-void Solver::step(double dt) {
+void Solver::step(double dt) { run_steps(dt, 1); }
+
+// The first half of a step over the blocks of the calling thread of its team (the blocks of the
+// force pass, so that a thread keeps touching the same memory; outside a parallel region: all
+// blocks). Returns the largest squared move of those slots since the last build.
+double Solver::integrate_blocks(double dt) {
+  auto& p = particles_;
+  const Vec3 g = settings_.gravity;
+  const bool verlet = settings_.integrator == Integrator::velocity_verlet;
+  double max_move2 = 0.0;
+  const int team = omp_get_num_threads();
+  for (int b = omp_get_thread_num(); b < threads_; b += team) {
+    const std::uint32_t begin = row_begin_[static_cast<std::size_t>(b)];
+    const std::uint32_t end = row_begin_[static_cast<std::size_t>(b) + 1];
+    if (!verlet) {
+      for (std::uint32_t i = begin; i < end; ++i) {
+        p.v[i] += dt * ((p.force[i] + p.external_force[i]) / p.mass[i] + g);
+        p.omega[i] += (dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
+        p.x[i] += dt * p.v[i];
+        max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
+      }
+    } else {
+      for (std::uint32_t i = begin; i < end; ++i) {
+        const Vec3 a = (p.force[i] + p.external_force[i]) / p.mass[i] + g;
+        const Vec3 alpha = (p.torque[i] + p.external_torque[i]) / p.inertia[i];
+        v_half_[i] = p.v[i] + (0.5 * dt) * a;
+        omega_half_[i] = p.omega[i] + (0.5 * dt) * alpha;
+        p.x[i] += dt * v_half_[i];
+        // Predicted full-step velocities for the velocity-dependent (damping) forces, so that the
+        // scheme stays second order with dashpots.
+        p.v[i] = v_half_[i] + (0.5 * dt) * a;
+        p.omega[i] = omega_half_[i] + (0.5 * dt) * alpha;
+        max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
+      }
+    }
+  }
+  return max_move2;
+}
+
+// Up to `count` steps in one parallel region: per step each thread integrates its blocks and
+// publishes its largest move, one barrier, then every thread takes the same rebuild decision from
+// the published moves; without a rebuild the force pass follows in the same region (its own one
+// barrier), so that a step costs two barriers and no region start. A due list build ends the
+// region (the build runs its own parallel loops), and the step's forces follow outside it. A
+// particle touching too many walls is seen by the other threads at the next step's barrier (after
+// one more integration; the run stops then anyway). Returns the number of steps taken.
+int Solver::run_steps(double dt, int count) {
   if (dt != dt_last_) {
     check_time_step(dt);
     dt_last_ = dt;
   }
   ensure_forces();
-  auto& p = particles_;
-  const Vec3 g = settings_.gravity;
   const double limit2 = 0.25 * skin_ * skin_;
-  const bool verlet = settings_.integrator == Integrator::velocity_verlet;
-  double max_move2 = 0.0;
-
-  // First half of the step over each thread's own block of slots (the blocks of the force pass,
-  // so that a thread keeps touching the same memory).
-#pragma omp parallel num_threads(threads_) reduction(max : max_move2) if (threads_ > 1)
+  const double kick_dt = settings_.integrator == Integrator::velocity_verlet ? dt : 0.0;
+  team_slots_.resize(static_cast<std::size_t>(threads_));
+  int integrated = 0;  // steps whose first half was done
+  int completed = 0;   // steps whose forces were computed
+  bool too_many = false;
+#pragma omp parallel num_threads(threads_) reduction(|| : too_many) if (threads_ > 1)
   {
     const int team = omp_get_num_threads();
-    for (int b = omp_get_thread_num(); b < threads_; b += team) {
-      const std::uint32_t begin = row_begin_[static_cast<std::size_t>(b)];
-      const std::uint32_t end = row_begin_[static_cast<std::size_t>(b) + 1];
-      if (!verlet) {
-        for (std::uint32_t i = begin; i < end; ++i) {
-          p.v[i] += dt * ((p.force[i] + p.external_force[i]) / p.mass[i] + g);
-          p.omega[i] += (dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
-          p.x[i] += dt * p.v[i];
-          max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
-        }
-      } else {
-        for (std::uint32_t i = begin; i < end; ++i) {
-          const Vec3 a = (p.force[i] + p.external_force[i]) / p.mass[i] + g;
-          const Vec3 alpha = (p.torque[i] + p.external_torque[i]) / p.inertia[i];
-          v_half_[i] = p.v[i] + (0.5 * dt) * a;
-          omega_half_[i] = p.omega[i] + (0.5 * dt) * alpha;
-          p.x[i] += dt * v_half_[i];
-          // Predicted full-step velocities for the velocity-dependent (damping) forces, so that the
-          // scheme stays second order with dashpots.
-          p.v[i] = v_half_[i] + (0.5 * dt) * a;
-          p.omega[i] = omega_half_[i] + (0.5 * dt) * alpha;
-          max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
-        }
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    bool mine = false;  // this thread's wall check of the last force pass
+    for (int k = 0; k < count; ++k) {
+      team_slots_[me].move2 = integrate_blocks(dt);
+      team_slots_[me].too_many = mine;
+      if (team > 1) {
+#pragma omp barrier
       }
+      double largest = 0.0;
+      bool any_too_many = false;
+      for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t) {
+        largest = std::max(largest, team_slots_[t].move2);
+        any_too_many = any_too_many || team_slots_[t].too_many;
+      }
+      if (any_too_many) break;
+      if (me == 0) integrated = k + 1;
+      if (largest > limit2) break;  // the same decision in every thread
+      mine = force_blocks(dt, kick_dt);
+      if (me == 0) completed = k + 1;
     }
+    too_many = mine;
   }
-  time_ += dt;
-  ++steps_;
-  if (max_move2 > limit2) rebuild();
-  if (verlet) compute_forces<true>(dt, dt);
-  else compute_forces<false>(dt, 0.0);
+  const double error_time = time_ + dt * completed;
+  for (int k = 0; k < integrated; ++k) {
+    time_ += dt;
+    ++steps_;
+  }
+  if (too_many) throw_too_many_walls(error_time);
+  if (completed < integrated) {
+    rebuild();
+    compute_forces(dt, kick_dt);
+  }
+  return integrated;
 }
 
 void Solver::check_particles_finite_and_inside() const {
@@ -391,25 +443,36 @@ void Solver::find_near_wall() {
     if (near_wall_bits_[i] != 0) near_wall_.push_back(static_cast<std::uint32_t>(i));
 }
 
-template <bool separate_drift>
+// The forces of every block (one parallel region; throws when a particle touches too many walls).
 void Solver::compute_forces(double drift_dt, double kick_dt) {
-  const bool periodic = settings_.domain.periodic[0] || settings_.domain.periodic[1] || settings_.domain.periodic[2];
-  if (uniform_mass_) {
-    if (periodic) force_pass<separate_drift, true, true>(drift_dt, kick_dt);
-    else force_pass<separate_drift, true, false>(drift_dt, kick_dt);
-  } else {
-    if (periodic) force_pass<separate_drift, false, true>(drift_dt, kick_dt);
-    else force_pass<separate_drift, false, false>(drift_dt, kick_dt);
-  }
+  bool too_many = false;
+#pragma omp parallel num_threads(threads_) reduction(|| : too_many) if (threads_ > 1)
+  too_many = force_blocks(drift_dt, kick_dt);
+  if (too_many) throw_too_many_walls(time_);
 }
 
-// One parallel region per force evaluation: each thread zeroes and fills the loads of its own
-// block of rows (reactions on slots beyond its block go to its spill buffer), then, after the one
-// barrier, adds the earlier blocks' spills that fall into its block (in block order, so the sums
-// do not depend on timing), its wall contacts, and writes the forces out (velocity Verlet: with
-// the closing half kick).
+// The force pass of the calling thread's blocks, for the case's kernel.
+bool Solver::force_blocks(double drift_dt, double kick_dt) {
+  const bool verlet = settings_.integrator == Integrator::velocity_verlet;
+  const bool periodic = settings_.domain.periodic[0] || settings_.domain.periodic[1] || settings_.domain.periodic[2];
+  if (verlet) {
+    if (uniform_mass_) return periodic ? force_kernel<true, true, true>(drift_dt, kick_dt) : force_kernel<true, true, false>(drift_dt, kick_dt);
+    return periodic ? force_kernel<true, false, true>(drift_dt, kick_dt) : force_kernel<true, false, false>(drift_dt, kick_dt);
+  }
+  if (uniform_mass_) return periodic ? force_kernel<false, true, true>(drift_dt, kick_dt) : force_kernel<false, true, false>(drift_dt, kick_dt);
+  return periodic ? force_kernel<false, false, true>(drift_dt, kick_dt) : force_kernel<false, false, false>(drift_dt, kick_dt);
+}
+
+// The force pass of the calling thread of its team (outside a parallel region: of every block).
+// Each thread zeroes and fills the loads of its own blocks of rows (reactions on slots beyond a
+// block go to the block's spill buffer), then, after the one barrier, adds the earlier blocks'
+// spills that fall into its blocks (in block order, so the sums do not depend on timing), its wall
+// contacts, and writes the forces out (velocity Verlet: with the closing half kick). After the
+// barrier a thread touches only its own slots and reads the spills: the next step's integration
+// may follow without another barrier. Returns true when one of its particles touches more walls
+// than it has history slots for.
 template <bool separate_drift, bool uniform_mass, bool periodic>
-void Solver::force_pass(double drift_dt, double kick_dt) {
+bool Solver::force_kernel(double drift_dt, double kick_dt) {
   auto& p = particles_;
   const std::size_t n = p.size();
   const Vec3* x = p.x.data();
@@ -438,7 +501,6 @@ void Solver::force_pass(double drift_dt, double kick_dt) {
   const int blocks = threads_;
   bool too_many = false;
 
-#pragma omp parallel num_threads(blocks) reduction(|| : too_many) if (blocks > 1)
   {
     const int team = omp_get_num_threads();
     const int first = omp_get_thread_num();
@@ -509,7 +571,7 @@ void Solver::force_pass(double drift_dt, double kick_dt) {
         torque[i] += ti;
       }
     }
-    if (blocks > 1) {
+    if (team > 1) {
 #pragma omp barrier
     }
     for (int b = first; b < blocks; b += team) {
@@ -536,10 +598,7 @@ void Solver::force_pass(double drift_dt, double kick_dt) {
       }
     }
   }
-  if (too_many)
-    throw Error(fmt::format("a particle touches more than {} walls at once at t = {:.6g} s", max_wall_contacts, time_),
-                "walls", "remove plane walls that meet at acute angles, or keep particles out of such corners",
-                ErrorKind::runtime);
+  return too_many;
 }
 
 // The wall contacts of particle i, added to its load; true when it touches more walls than it has

@@ -6,7 +6,8 @@
 // Threads (OpenMP): slots are split into as many contiguous blocks as there are threads; a thread
 // integrates its block and sums the forces of its rows of the half neighbour list into its block,
 // reactions beyond its block into a spill buffer that the owning threads add, in block order,
-// after the one barrier of the force pass. Results are therefore the same from run to run for a
+// after the one barrier of the force pass. The sub-steps of advance() run in one parallel region
+// until a list build is due (two barriers per step). Results are therefore the same from run to run for a
 // fixed number of threads, but differ in the last bits between thread counts (summation order).
 #include <array>
 #include <cstdint>
@@ -108,11 +109,14 @@ class Solver {
   static constexpr int max_wall_contacts = 4;  ///< walls one particle may touch at once
 
  private:
+  // Up to count steps of dt in one parallel region (fewer when a list build is due); returns how many.
+  int run_steps(double dt, int count);
+  double integrate_blocks(double dt);
   // kick_dt > 0: velocity Verlet's closing half kick over the same pass.
-  template <bool separate_drift>
   void compute_forces(double drift_dt, double kick_dt);
+  bool force_blocks(double drift_dt, double kick_dt);
   template <bool separate_drift, bool uniform_mass, bool periodic>
-  void force_pass(double drift_dt, double kick_dt);
+  bool force_kernel(double drift_dt, double kick_dt);
   // uniform_eta: the wall dampings when every particle has the same mass (null: from the mass).
   bool add_wall_forces(std::uint32_t i, double drift_dt, const std::array<double, 2>* uniform_eta);
   void rebuild();
@@ -157,6 +161,11 @@ class Solver {
   std::vector<std::uint32_t> near_wall_begin_;  // per block, into near_wall_
   std::vector<std::vector<Load>> spill_;
   std::vector<std::uint64_t> row_weight_;  // cumulative work estimate of the rows, for the split
+  struct alignas(64) TeamSlot {  // one thread's result of a step's integration (own cache line)
+    double move2 = 0.0;   // largest squared move since the last build
+    bool too_many = false;  // the last force pass found a particle touching too many walls
+  };
+  std::vector<TeamSlot> team_slots_;
 
   double time_ = 0.0;
   long long steps_ = 0;
