@@ -81,6 +81,13 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
   // row i, a merge of two ascending rows done by the thread that owns the row.
   const bool merge_rows = old_to_new.empty() && old_n == n;
   offsets_.resize(n + 1);
+  // Plain pointers for the candidate loop (the row writes could alias the vectors' members).
+  const std::uint32_t* cell_start = grid_.start.data();
+  const std::uint32_t* cell_particles = grid_.particles.data();
+  const Vec3* xs = x.data();
+  const double* rs = radius.data();
+  const int nx = grid_.count[0], ny = grid_.count[1];
+  const bool periodic_any = periodic[0] || periodic[1] || periodic[2];
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -111,22 +118,36 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
           around[a][static_cast<std::size_t>(around_count[a]++)] = q;
         }
       }
-      for (int iz = 0; iz < around_count[2]; ++iz) {
-        for (int iy = 0; iy < around_count[1]; ++iy) {
+      // The candidates j > i of the cells around, written branch-free into room made at the end of
+      // the block's rows (kept when closer than the reach, the others overwritten).
+      std::size_t candidates = 0;
+      std::array<std::size_t, 27> cells{};
+      std::size_t cell_count = 0;
+      for (int iz = 0; iz < around_count[2]; ++iz)
+        for (int iy = 0; iy < around_count[1]; ++iy)
           for (int ix = 0; ix < around_count[0]; ++ix) {
             const std::size_t cell = static_cast<std::size_t>(
                 around[0][static_cast<std::size_t>(ix)] +
-                grid_.count[0] * (around[1][static_cast<std::size_t>(iy)] + grid_.count[1] * around[2][static_cast<std::size_t>(iz)]));
-            for (std::uint32_t k = grid_.start[cell]; k < grid_.start[cell + 1]; ++k) {
-              const std::uint32_t j = grid_.particles[k];
-              if (j <= i) continue;
-              const Vec3 d = image(x[j] - x[i]);
-              const double reach = radius[i] + radius[j] + skin;
-              if (norm2(d) < reach * reach) out.push_back(j);
-            }
+                nx * (around[1][static_cast<std::size_t>(iy)] + ny * around[2][static_cast<std::size_t>(iz)]));
+            cells[cell_count++] = cell;
+            candidates += cell_start[cell + 1] - cell_start[cell];
           }
+      out.resize(row_begin + candidates);
+      std::uint32_t* __restrict row = out.data() + row_begin;
+      std::size_t kept = 0;
+      const Vec3 xi = xs[i];
+      const double ri = rs[i];
+      for (std::size_t q = 0; q < cell_count; ++q) {
+        const std::size_t cell = cells[q];
+        for (std::uint32_t k = cell_start[cell]; k < cell_start[cell + 1]; ++k) {
+          const std::uint32_t j = cell_particles[k];
+          const Vec3 d = periodic_any ? image(xs[j] - xi) : xs[j] - xi;
+          const double reach = ri + rs[j] + skin;
+          row[kept] = j;
+          kept += static_cast<std::size_t>(j > i) & static_cast<std::size_t>(norm2(d) < reach * reach);
         }
       }
+      out.resize(row_begin + kept);
       // Ascending j within a row: the order of summation does not depend on the cell layout.
       std::sort(out.begin() + static_cast<std::ptrdiff_t>(row_begin), out.end());
       row_count_[i] = static_cast<std::uint32_t>(out.size() - row_begin);
