@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <string>
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -190,6 +191,76 @@ TEST(Solver, ThreadBlocksAgreeOnADenseContactNetwork) {
   }
   std::printf("dense network, %zu contacts: 1 vs 2 threads largest position difference %.3e m\n", contacts, across);
   EXPECT_LT(across, 1e-12);
+}
+
+// advance() runs its sub-steps in one parallel region until a list build is due, the build and
+// that step's forces outside it: the same bits as as many single steps, with builds falling inside
+// the sub-steps, for both integrators on one and two threads.
+TEST(Solver, AdvanceGivesTheSameBitsAsItsSubSteps) {
+  const ParticleStore initial = random_bed(2000, {{0.0, 0.0, 0.0}, {0.01, 0.01, 0.04}}, 9, false);
+  SolverSettings s = bed_settings();
+  s.domain.box = {{0.0, 0.0, 0.0}, {0.01, 0.01, 0.04}};
+  s.skin = 2e-5;  // builds every few steps
+  const double dt = std::ldexp(1.0, -16);  // 5 dt / 5 == dt exactly
+  const int saved = omp_get_max_threads();
+  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet}) {
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      s.integrator = integrator;
+      Solver a(s, initial);
+      Solver b(s, initial);
+      for (int n = 0; n < 12; ++n) a.advance(5.0 * dt, 5);
+      for (int n = 0; n < 60; ++n) b.step(dt);
+      std::printf("%d threads: %lld builds in 60 steps\n", threads, a.rebuild_count());
+      EXPECT_EQ(a.step_count(), 60);
+      EXPECT_EQ(a.time(), b.time());
+      EXPECT_GT(a.rebuild_count(), 5);
+      EXPECT_EQ(a.rebuild_count(), b.rebuild_count());
+      bool same = true;
+      for (std::size_t i = 0; i < initial.size(); ++i)
+        same = same && a.particles().x[i] == b.particles().x[i] && a.particles().v[i] == b.particles().v[i] &&
+               a.particles().omega[i] == b.particles().omega[i];
+      EXPECT_TRUE(same) << "integrator " << static_cast<int>(integrator) << ", " << threads << " threads";
+    }
+  }
+  omp_set_num_threads(saved);
+}
+
+// A particle driven into a corner where five walls meet touches more walls than it has history
+// slots for: reported as an error, also when it happens inside advance()'s parallel region (the
+// other threads see it at the next barrier).
+TEST(Solver, TooManyWallsIsReportedFromInsideAdvance) {
+  const int saved = omp_get_max_threads();
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    SolverSettings s;
+    s.domain.box = {{0.0, 0.0, 0.0}, {0.02, 0.02, 0.02}};
+    s.particle_contact = {7.0, 0.9, 0.4, 0.3};
+    s.wall_contact = {7.0, 0.9, 0.4, 0.3};
+    s.gravity = {0.0, 0.0, 0.0};
+    // The three faces at the origin and two planes cutting that corner, all reached at once by a
+    // particle moving along (-1, -1, -1) (the planes' gaps close sqrt(2) times faster).
+    const double r = 5e-4, gap = 0.02 * r;
+    const Vec3 centre{r + gap, r + gap, r + gap};
+    for (const Vec3 normal : {Vec3{1.0, 1.0, 0.0} / std::sqrt(2.0), Vec3{0.0, 1.0, 1.0} / std::sqrt(2.0)})
+      s.domain.planes.push_back(PlaneWall{normal, centre - (r + std::sqrt(2.0) * gap) * normal});
+    ParticleStore p;
+    p.add_sphere(1000000, 0, centre, {-0.5, -0.5, -0.5}, 2.0 * r, 925.0);
+    FillSpec spec;  // free particles far from the corner, so that two threads are used
+    spec.region = {{0.004, 0.004, 0.004}, {0.02, 0.02, 0.02}};
+    spec.count = 2500;
+    fill_lattice(p, spec);
+    Solver solver(s, p);
+    std::string message;
+    try {
+      for (int n = 0; n < 20; ++n) solver.advance(1e-4, 5);
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    std::printf("%d threads: %s\n", threads, message.c_str());
+    EXPECT_NE(message.find("walls at once"), std::string::npos) << threads << " threads: " << message;
+  }
+  omp_set_num_threads(saved);
 }
 
 TEST(Solver, CheckpointResumesBitForBit) {
