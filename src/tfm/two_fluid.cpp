@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "fluid/banded_cholesky.hpp"
 #include "tfm/banded.hpp"
 
 namespace bedmix::tfm {
@@ -125,7 +126,8 @@ struct TwoFluidSolver::Impl {
   std::array<std::array<std::vector<double>, 3>, 3> transverse_gas, transverse_solids;
 
   // Pressure and granular temperature: direct LU inside the band (tfm/banded.hpp), assembled in place.
-  BandedMatrix pressure_matrix, temperature_matrix;
+  fluid::BandedCholesky pressure_matrix;  // symmetric positive definite (the gas solver's band Cholesky)
+  BandedMatrix temperature_matrix;  // not symmetric: LU
   std::vector<double> band_rhs, band_solution;
   // Solids fraction: BiCGSTAB on a sparse matrix whose pattern (every cell's diagonal and its
   // neighbours across interior faces) is built once; each assembly rewrites the values in place at
@@ -164,7 +166,7 @@ struct TwoFluidSolver::Impl {
     // the half-bandwidth: the largest index stride of an active axis
     std::size_t band = 1;
     for (int a : axes) band = std::max(band, a == 0 ? std::size_t{1} : a == 1 ? static_cast<std::size_t>(n[0]) : static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]));
-    pressure_matrix = BandedMatrix(ncell, band);
+    pressure_matrix = fluid::BandedCholesky(ncell, band);
     temperature_matrix = BandedMatrix(ncell, band);
     band_rhs.assign(ncell, 0.0);
     band_solution.assign(ncell, 0.0);
@@ -599,21 +601,20 @@ struct TwoFluidSolver::Impl {
         const double flux_hat = face_flux[sa][fi], K = face_k[sa][fi];
         if (outlet_face(a, f)) {
           const std::size_t p = cell(l);
-          pressure_matrix.add(p, p, K);
+          pressure_matrix.add_lower(p, p, K);
           rhs[p] -= flux_hat;  // outward from l; p_out = 0
           return;
         }
         const std::size_t pl = cell(l), pr = cell(f);
-        pressure_matrix.add(pl, pl, K);
-        pressure_matrix.add(pr, pr, K);
-        pressure_matrix.add(pl, pr, -K);
-        pressure_matrix.add(pr, pl, -K);
+        pressure_matrix.add_lower(pl, pl, K);
+        pressure_matrix.add_lower(pr, pr, K);
+        pressure_matrix.add_lower(std::max(pl, pr), std::min(pl, pr), -K);
         rhs[pl] -= flux_hat;
         rhs[pr] += flux_hat;
       });
     }
-    // symmetric positive definite and diagonally dominant: LU inside the band without pivoting (a
-    // row-oriented L D L^T of the lower half was measured slower: its inner products do not vectorise)
+    // symmetric positive definite: the blocked band Cholesky of the gas solver (fluid/banded_cholesky.hpp),
+    // about half the operations of the band LU (bench/results/tfm.md)
     if (!pressure_matrix.factorize()) throw StepFailure{"pressure equation (factorisation failed)", "the whole grid", 0.0};
     pressure_matrix.solve(rhs, st.pressure);
     // corrected velocities
