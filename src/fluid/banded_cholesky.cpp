@@ -9,9 +9,7 @@ namespace {
 constexpr std::size_t simd_width = 8;  // doubles per AVX-512 vector; a multiple of narrower ones
 std::size_t round_up(std::size_t v) { return (v + simd_width - 1) / simd_width * simd_width; }
 constexpr std::size_t pad = simd_width;  // zeros before row 0 of rows_ (the blocked backward solve reads 3 back)
-}  // namespace
 
-namespace {
 // The two triangular solves on y in place (y[-width..-1] and y[n..n + width] zero), with the
 // factor stored as T (double, or float for the single-precision copy; the arithmetic is double).
 constexpr double wide(double v) { return v; }
@@ -51,7 +49,7 @@ void solve_in_place(const T* const base, const T* const rows_storage, const doub
     for (std::size_t t = 0; t < width_; ++t) rest[t] -= wide(col[t]) * v;
   }
   // L^T x = y, four rows of L (columns of L^T) at a time from the last, as above; row r of L is
-  // rows_[r * stride_ + pad_ + u] = L(r, r - width_ + u), zero for u < 0 (the leading padding).
+  // rows_[pad + r * stride_ + u] = L(r, r - width_ + u), zero for u < 0 (the leading padding).
   const T* const rows = rows_storage + pad;
   j = n_;
   for (; j >= 4; j -= 4) {

@@ -144,13 +144,16 @@ struct GasSolver::Workspace {
   std::vector<Coupling> off_diagonal;
   std::vector<std::size_t> matrix_slots;  // lagged_banded: where each list entry goes in matrix
   bool pinned = false;  // no outlet: the pressure level is fixed in cell 0
+
+  void fill_band_numbered_matrix();
 };
 
 // lagged_banded: the CG matrix, in the band numbering of its preconditioner, from the lists of
 // diagonal and coupling entries. The pattern is the same every step: the first step sets it up
 // from triplets and records where each list entry goes; later steps write the values in place
 // (the same sums in the same order as the triplets would give).
-void GasSolver::fill_band_numbered_matrix(Workspace& w) {
+void GasSolver::Workspace::fill_band_numbered_matrix() {
+  Workspace& w = *this;
   const auto n = w.diagonal.size();
   const auto position = [&](Eigen::Index r) { return static_cast<Eigen::Index>(w.band_position[static_cast<std::size_t>(r)]); };
   const std::size_t slots = static_cast<std::size_t>(n) + 2 * w.off_diagonal.size();
@@ -776,7 +779,7 @@ StepReport GasSolver::step(GasState& state, const PhaseCoupling& coupling, doubl
         });
       }
       if (lists && w.pinned) w.diagonal[0] += w.diagonal[0] > 0.0 ? w.diagonal[0] : 1.0;
-      if (lists && !banded) fill_band_numbered_matrix(w);
+      if (lists && !banded) w.fill_band_numbered_matrix();
       if (banded) {
         w.band.clear();
         for (Eigen::Index r = 0; r < n_rows; ++r) {

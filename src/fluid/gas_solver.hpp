@@ -138,7 +138,6 @@ class GasSolver {
 
  private:
   struct Workspace;
-  static void fill_band_numbered_matrix(Workspace& w);
   Grid grid_;
   Boundaries boundaries_;
   GasSolverSettings settings_;

@@ -1,8 +1,8 @@
 #pragma once
-// Direct solvers for the banded matrices of the two-fluid solver. On the structured grid with cell
-// index i + nx (j + ny k) every cell couples only to cells within nx ny places of its own, so the
-// pressure and granular-temperature matrices are banded with half-bandwidth b = nx ny (2D x-z:
-// nx). Gaussian elimination inside the band costs about n b^2 operations without fill outside it
+// Direct solver for the banded, non-symmetric matrix of the two-fluid solver's granular
+// temperature (the symmetric positive definite pressure matrix uses fluid::BandedCholesky). On the
+// structured grid with cell index i + nx (j + ny k) every cell couples only to cells within nx ny
+// places of its own, so the matrix is banded with half-bandwidth b = nx ny (2D x-z: nx). Gaussian elimination inside the band costs about n b^2 operations without fill outside it
 // (Golub & Van Loan, Matrix Computations, 4th ed., section 4.3), which for the paper's 20 x 120
 // grid is a fraction of a general sparse factorisation, is exact (to round-off) and depends on
 // nothing but the matrix (so a run resumed from a checkpoint repeats a straight run bit for bit).
@@ -15,8 +15,7 @@ namespace bedmix::tfm {
 /// A square matrix with half-bandwidth `b` (entry (i, j) is zero for |i - j| > b), stored by rows
 /// with 2b + 1 slots each. add() accumulates entries; factorize() then solve() solves A x = r by
 /// LU without pivoting, which is stable for the diagonally dominant matrices the solver assembles
-/// (GVL 4.3.5; the pressure matrix is symmetric positive definite and diagonally dominant, the
-/// granular-temperature matrix strictly diagonally dominant by rows).
+/// (GVL 4.3.5; the granular-temperature matrix is strictly diagonally dominant by rows).
 class BandedMatrix {
  public:
   BandedMatrix() = default;
