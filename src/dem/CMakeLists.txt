@@ -2,3 +2,8 @@ bedmix_globbed_component(dem DEPENDS bedmix::core fmt::fmt OpenMP::OpenMP_CXX)
 # sqrt without the errno branch: the kernels never take roots of negative numbers, and NaNs are
 # caught by the solver's finiteness checks.
 target_compile_options(bedmix_dem PRIVATE -fno-math-errno)
+# The pair loop of the force pass is vectorized; on the AVX-512 machine of bench/results/dem.md
+# (AMD EPYC, Zen 4) 256-bit vectors ran the settled bed 17 % faster than 512-bit ones (best of
+# three: 9.52e6 against 8.12e6 particle-steps per second). Only used where the compiler may
+# choose (no effect without -march=native on older CPUs).
+target_compile_options(bedmix_dem PRIVATE -mprefer-vector-width=256)

@@ -96,18 +96,18 @@ struct CoulombTangentialSpringDashpot {
   double stiffness;  ///< k_t, N/m
   double damping;    ///< eta_t, kg/s
   double friction;   ///< mu
+  /// Branch-free (selects only), so that the solver's pair loop runs it in SIMD lanes.
   Vec3 operator()(Vec3& spring, const Vec3& tangential_velocity, double normal_force) const {
     Vec3 f = -stiffness * spring - damping * tangential_velocity;
     const double limit = friction * std::fabs(normal_force);
     const double f2 = norm2(f);
-    if (f2 > limit * limit) {
-      if (limit <= 0.0) {
-        spring = {};
-        return {};
-      }
-      f *= limit / std::sqrt(f2);
-      spring = -(1.0 / stiffness) * (f + damping * tangential_velocity);
-    }
+    const bool sliding = f2 > limit * limit;
+    const bool held = limit > 0.0;  // no friction at all: neither force nor spring
+    const double shrink = limit / std::sqrt(f2);  // computed in every case: selects, no branch
+    const double scale = sliding ? (held ? shrink : 0.0) : 1.0;
+    f *= scale;
+    const Vec3 slid = (held ? -1.0 / stiffness : 0.0) * (f + damping * tangential_velocity);
+    spring = select(sliding, slid, spring);
     return f;
   }
 };

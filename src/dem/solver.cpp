@@ -396,7 +396,16 @@ void Solver::prepare_thread_blocks() {
     }
   }
   row_begin_[blocks] = static_cast<std::uint32_t>(n);
+  // The row of every list entry, for the force pass's loop over entries.
+  entry_row_.resize(neighbours.size());
+  if (!offsets.empty()) {
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::size_t i = 0; i < n; ++i)
+      std::fill(entry_row_.begin() + offsets[i], entry_row_.begin() + offsets[i + 1], static_cast<std::uint32_t>(i));
+  }
   spill_.resize(blocks);
+  scratch_.resize(blocks);
+  for (auto& sc : scratch_) sc.resize(pair_chunk);
   near_wall_begin_.assign(blocks + 1, 0);
   for (std::size_t t = 0; t < blocks; ++t) {
     const std::uint32_t b = row_begin_[t];
@@ -512,40 +521,46 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
       std::fill(force + begin, force + end, Vec3{});
       std::fill(torque + begin, torque + end, Vec3{});
       std::fill(spill_[t].begin(), spill_[t].end(), Load{});
-      for (std::uint32_t i = begin; i < end; ++i) {
-        const Vec3 xi = x[i];
-        const Vec3 vi = v[i];
-        const Vec3 wi = w[i];
-        const double ri = radius[i];
-        const double mi = mass[i];
-        (void)mi;
-        Vec3 fi{};
-        Vec3 ti{};
-        for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-          const std::uint32_t j = neighbours[k];
-          const Vec3 d = periodic ? image(x[j] - xi) : x[j] - xi;
-          const double reach = ri + radius[j];
+      // Rows in chunks of at most pair_chunk entries (a longer row alone): pass A computes each
+      // entry's force and lever in SIMD lanes (no two lanes write the same memory), pass B adds
+      // them to the particles in the order of the rows, as a scalar loop over the rows would.
+      PairScratch& sc = scratch_[t];
+      for (std::uint32_t ia = begin; ia < end;) {
+        const std::uint32_t k0 = offsets[ia];
+        std::uint32_t ib = ia + 1;
+        while (ib < end && offsets[ib + 1] - k0 <= pair_chunk) ++ib;
+        const std::uint32_t m = offsets[ib] - k0;
+        if (sc.f.size() < m) sc.resize(m);
+        const std::uint32_t* row = entry_row_.data() + k0;
+        const std::uint32_t* nb = neighbours + k0;
+        Vec3* spr = springs + k0;
+        Vec3* fo = sc.f.data();
+        Vec3* ao = sc.arm.data();
+#pragma GCC ivdep
+        for (std::uint32_t e = 0; e < m; ++e) {
+          const std::uint32_t i = row[e];
+          const std::uint32_t j = nb[e];
+          const Vec3 d = periodic ? image(x[j] - x[i]) : x[j] - x[i];
+          const double ri = radius[i];
+          const double rj = radius[j];
+          const double reach = ri + rj;
           const double dist2 = norm2(d);
-          if (dist2 >= reach * reach) {
-            if (springs[k].x != 0.0 || springs[k].y != 0.0 || springs[k].z != 0.0) springs[k] = Vec3{};
-            continue;
-          }
+          const bool touching = dist2 < reach * reach;
           const double inv_dist = 1.0 / std::sqrt(dist2);
           const Vec3 nrm = d * inv_dist;
           const double overlap = reach - dist2 * inv_dist;
-          const double rj = radius[j];
           double eta_n = uniform_eta_n, eta_t = uniform_eta_t;
           if constexpr (!uniform_mass) {
-            const double m_eff = mi * mass[j] / (mi + mass[j]);
+            const double m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
             eta_n = cc.normal_damping(m_eff);
             eta_t = cc.tangential_damping(m_eff);
           }
-          const Vec3 v_rel = vi - v[j] + cross(ri * wi + rj * w[j], nrm);
+          const Vec3 v_rel = v[i] - v[j] + cross(ri * w[i] + rj * w[j], nrm);
           const double vn = dot(v_rel, nrm);
           const Vec3 vt = v_rel - vn * nrm;
           const LinearSpringDashpotNormal normal{kn, eta_n};
           const double fn = normal(overlap, vn);
-          Vec3 spring = rotate_spring_into_plane(springs[k], nrm);
+          Vec3 spring = rotate_spring_into_plane(spr[e], nrm);
           if constexpr (separate_drift) {
             const Vec3 vd_rel = vd[i] - vd[j] + cross(ri * wd[i] + rj * wd[j], nrm);
             spring += drift_dt * (vd_rel - dot(vd_rel, nrm) * nrm);
@@ -554,23 +569,36 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
           }
           const CoulombTangentialSpringDashpot tangential{cc.tangential_stiffness, eta_t, cc.friction};
           const Vec3 ft = tangential(spring, vt, fn);
-          springs[k] = spring;
-          const Vec3 fij = ft - fn * nrm;  // on i
-          const Vec3 arm = cross(nrm, ft);
-          fi += fij;
-          ti += ri * arm;
-          if (j < end) {
-            force[j] -= fij;
-            torque[j] += rj * arm;
-          } else {
-            spill[j - end].f -= fij;
-            spill[j - end].t += rj * arm;
-          }
+          spr[e] = select(touching, spring, Vec3{});
+          fo[e] = select(touching, ft - fn * nrm, Vec3{});  // on i
+          ao[e] = select(touching, cross(nrm, ft), Vec3{});
         }
-        force[i] += fi;
-        torque[i] += ti;
+        for (std::uint32_t i = ia; i < ib; ++i) {
+          const double ri = radius[i];
+          Vec3 fi{};
+          Vec3 ti{};
+          for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+            const std::uint32_t j = neighbours[k];
+            const Vec3 fij = fo[k - k0];
+            const Vec3 arm = ao[k - k0];
+            const double rj = radius[j];
+            fi += fij;
+            ti += ri * arm;
+            if (j < end) {
+              force[j] -= fij;
+              torque[j] += rj * arm;
+            } else {
+              spill[j - end].f -= fij;
+              spill[j - end].t += rj * arm;
+            }
+          }
+          force[i] += fi;
+          torque[i] += ti;
+        }
+        ia = ib;
       }
     }
+
     if (team > 1) {
 #pragma omp barrier
     }
@@ -742,6 +770,8 @@ std::size_t Solver::bytes() const {
   b += near_wall_.capacity() * sizeof(std::uint32_t) + near_wall_bits_.capacity() * sizeof(std::uint64_t);
   b += row_weight_.capacity() * sizeof(std::uint64_t);
   for (const auto& buf : spill_) b += buf.capacity() * sizeof(Load);
+  b += entry_row_.capacity() * sizeof(std::uint32_t);
+  for (const auto& sc : scratch_) b += (sc.f.capacity() + sc.arm.capacity()) * sizeof(Vec3);
   return b;
 }
 

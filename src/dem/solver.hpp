@@ -160,6 +160,19 @@ class Solver {
   std::vector<std::uint32_t> touched_end_;
   std::vector<std::uint32_t> near_wall_begin_;  // per block, into near_wall_
   std::vector<std::vector<Load>> spill_;
+  std::vector<std::uint32_t> entry_row_;  // the row (slot i) of each list entry
+  // The force pass's per-block scratch: for a chunk of list entries, each entry's force on the
+  // row's particle and its lever cross(n, f_t) (the torques are r_i and r_j times it).
+  static constexpr std::uint32_t pair_chunk = 256;
+  struct PairScratch {
+    std::vector<Vec3> f;
+    std::vector<Vec3> arm;
+    void resize(std::size_t m) {
+      f.resize(m);
+      arm.resize(m);
+    }
+  };
+  std::vector<PairScratch> scratch_;
   std::vector<std::uint64_t> row_weight_;  // cumulative work estimate of the rows, for the split
   struct alignas(64) TeamSlot {  // one thread's result of a step's integration (own cache line)
     double move2 = 0.0;   // largest squared move since the last build

@@ -193,6 +193,43 @@ TEST(Solver, ThreadBlocksAgreeOnADenseContactNetwork) {
   EXPECT_LT(across, 1e-12);
 }
 
+// The force pass works on the list in chunks of entries; a row longer than a chunk (a large
+// sphere among many small ones) is a chunk of its own. 400 small spheres pressed into a large one
+// at rest, elastic, no gravity: each feels k delta along the outward normal, the large one minus
+// their sum (Newton's third law, to round-off).
+TEST(Solver, RowLongerThanAForceChunkGivesEachContactItsSpringForce) {
+  const double big_r = 5e-3, small_r = 2.5e-4, delta = 1e-5, k = 7.0;
+  const Vec3 centre{0.01, 0.01, 0.01};
+  ParticleStore p;
+  p.add_sphere(0, 0, centre, {}, 2.0 * big_r, 1000.0);  // slot 0: its row holds every pair
+  const int count = 400;
+  std::vector<Vec3> normal;
+  for (int q = 0; q < count; ++q) {  // Fibonacci points on the sphere: no two small ones touch
+    const double z = 1.0 - (2.0 * q + 1.0) / count;
+    const double phi = q * constants::pi * (3.0 - std::sqrt(5.0));
+    const double s = std::sqrt(1.0 - z * z);
+    normal.push_back({s * std::cos(phi), s * std::sin(phi), z});
+    p.add_sphere(q + 1, 1, centre + (big_r + small_r - delta) * normal.back(), {}, 2.0 * small_r, 1000.0);
+  }
+  SolverSettings s;
+  s.domain.box = {{0.0, 0.0, 0.0}, {0.02, 0.02, 0.02}};
+  s.gravity = {};
+  s.particle_contact = {k, 1.0, 1.0, 0.3};
+  s.sort_every = 0;
+  Solver solver(s, p);
+  solver.step(1e-9);
+  const auto& f = solver.particles().force;
+  Vec3 sum{};
+  double worst = 0.0;
+  for (int q = 0; q < count; ++q) {
+    sum += f[static_cast<std::size_t>(q) + 1];
+    worst = std::max(worst, norm(f[static_cast<std::size_t>(q) + 1] - k * delta * normal[static_cast<std::size_t>(q)]));
+  }
+  EXPECT_EQ(solver.contact_count(), static_cast<std::size_t>(count));
+  EXPECT_LT(worst, 1e-9 * k * delta);
+  EXPECT_LT(norm(f[0] + sum), 1e-15);
+}
+
 // advance() runs its sub-steps in one parallel region until a list build is due, the build and
 // that step's forces outside it: the same bits as as many single steps, with builds falling inside
 // the sub-steps, for both integrators on one and two threads.
