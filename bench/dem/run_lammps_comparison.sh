@@ -28,15 +28,21 @@ params=$("$bench" lammps-parameters)
 # Each run prints "WALL_RATE CPU_RATE": particle-steps per wall second, and per wall second
 # divided by the CPU share the run got (%CPU / 100, as both codes report it): on a machine shared
 # with other jobs the second is the fairer one-core figure.
+# One-core runs of both codes are pinned to the same CPU (CORE, default the last one): on this
+# kind of virtual machine CPU 0 ran the same binary up to 25 % slower than CPU 1 (it takes the
+# interrupts), and OMP_PROC_BIND alone put the single bedmix thread there while LAMMPS floated.
+core=${CORE:-$(($(nproc) - 1))}
+pin() { if [[ $1 -eq 1 ]]; then echo "taskset -c $core"; fi; }
 rate_bedmix() {
-  OMP_NUM_THREADS=$1 OMP_PROC_BIND=true "$bench" run bed.csv "$steps" | tee /dev/stderr |
+  # shellcheck disable=SC2046
+  OMP_NUM_THREADS=$1 OMP_PROC_BIND=true $(pin "$1") "$bench" run bed.csv "$steps" | tee /dev/stderr |
     sed -E 's/.* ([0-9.e+]+) particle-steps\/s, ([0-9.]+)% CPU.*/\1 \2/' | awk -v np="$1" '{printf "%.6g %.6g\n", $1, $1 / ($2 / 100 / np)}'
 }
 rate_lammps() {
   local np=$1 log=lammps_$1.log
   if [[ $np -eq 1 ]]; then
-    # shellcheck disable=SC2086
-    lmp -in "$here/in.bed" -var data lammps.data -var steps "$steps" $params -log "$log" -screen none
+    # shellcheck disable=SC2086,SC2046
+    $(pin 1) lmp -in "$here/in.bed" -var data lammps.data -var steps "$steps" $params -log "$log" -screen none
   else
     # shellcheck disable=SC2086
     mpirun --allow-run-as-root --oversubscribe -np "$np" lmp -in "$here/in.bed" -var data lammps.data -var steps "$steps" $params -log "$log" -screen none
