@@ -403,9 +403,8 @@ void Solver::prepare_thread_blocks() {
     for (std::size_t i = 0; i < n; ++i)
       std::fill(entry_row_.begin() + offsets[i], entry_row_.begin() + offsets[i + 1], static_cast<std::uint32_t>(i));
   }
+  plan_pair_chunks();
   spill_.resize(blocks);
-  scratch_.resize(blocks);
-  for (auto& sc : scratch_) sc.resize(pair_chunk);
   near_wall_begin_.assign(blocks + 1, 0);
   for (std::size_t t = 0; t < blocks; ++t) {
     const std::uint32_t b = row_begin_[t];
@@ -420,6 +419,40 @@ void Solver::prepare_thread_blocks() {
         std::lower_bound(near_wall_.begin(), near_wall_.end(), b) - near_wall_.begin());
   }
   near_wall_begin_[blocks] = static_cast<std::uint32_t>(near_wall_.size());
+}
+
+// The force pass's chunks of each block: consecutive rows of at most pair_chunk list entries
+// (a longer row alone), each marked dense when at least dense_chunk_fraction of its entries
+// touch at the positions of the last build (so that a resumed run, which has them, plans the
+// same way and continues bit for bit).
+void Solver::plan_pair_chunks() {
+  const auto offsets = list_.offsets();
+  const auto neighbours = list_.neighbours();
+  const auto blocks = static_cast<std::size_t>(threads_);
+  const auto& radius = particles_.radius;
+  chunks_.assign(blocks, {});
+  scratch_.resize(blocks);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (std::size_t t = 0; t < blocks; ++t) {
+    std::uint32_t largest = pair_chunk;
+    for (std::uint32_t ia = row_begin_[t]; ia < row_begin_[t + 1] && !offsets.empty();) {
+      const std::uint32_t k0 = offsets[ia];
+      std::uint32_t ib = ia + 1;
+      while (ib < row_begin_[t + 1] && offsets[ib + 1] - k0 <= pair_chunk) ++ib;
+      std::uint32_t touching = 0;
+      for (std::uint32_t i = ia; i < ib; ++i)
+        for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+          const std::uint32_t j = neighbours[k];
+          const double reach = radius[i] + radius[j];
+          if (norm2(image_(x_at_build_[j] - x_at_build_[i])) < reach * reach) ++touching;
+        }
+      const std::uint32_t m = offsets[ib] - k0;
+      chunks_[t].push_back({ia, ib, touching >= dense_chunk_fraction * m});
+      largest = std::max(largest, m);
+      ia = ib;
+    }
+    scratch_[t].resize(largest);
+  }
 }
 
 void Solver::find_near_wall() {
@@ -521,34 +554,34 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
       std::fill(force + begin, force + end, Vec3{});
       std::fill(torque + begin, torque + end, Vec3{});
       std::fill(spill_[t].begin(), spill_[t].end(), Load{});
-      // Rows in chunks of at most pair_chunk entries (a longer row alone): pass A computes each
-      // entry's force and lever in SIMD lanes (no two lanes write the same memory), pass B adds
-      // them to the particles in the order of the rows, as a scalar loop over the rows would.
+      // The rows in the chunks planned by prepare_thread_blocks. Pass A computes each list
+      // entry's force on i, its lever and its new spring (nothing is written twice, so the
+      // entries run in SIMD lanes): in a dense chunk every entry, the non-touching ones masked
+      // out; otherwise a scalar test first compresses the touching entries and only those go
+      // through the contact law. Pass B adds the results to the particles in row order, as a
+      // scalar loop over the rows would.
       PairScratch& sc = scratch_[t];
-      for (std::uint32_t ia = begin; ia < end;) {
+      for (const PairChunk& chunk : chunks_[t]) {
+        const std::uint32_t ia = chunk.first_row, ib = chunk.end_row;
         const std::uint32_t k0 = offsets[ia];
-        std::uint32_t ib = ia + 1;
-        while (ib < end && offsets[ib + 1] - k0 <= pair_chunk) ++ib;
         const std::uint32_t m = offsets[ib] - k0;
-        if (sc.f.size() < m) sc.resize(m);
         const std::uint32_t* row = entry_row_.data() + k0;
         const std::uint32_t* nb = neighbours + k0;
         Vec3* spr = springs + k0;
         Vec3* fo = sc.f.data();
         Vec3* ao = sc.arm.data();
-#pragma GCC ivdep
-        for (std::uint32_t e = 0; e < m; ++e) {
+        // The contact law of entry e whose centres are d apart (dist2 = |d|^2): the spring
+        // advanced to this step, the force on i and the lever cross(n, f_t).
+        // (always inlined: the loops below vectorize only with it in their bodies)
+        const auto law = [&](std::uint32_t e, const Vec3& d, double dist2, Vec3& spring, Vec3& fij,
+                             Vec3& arm) __attribute__((always_inline)) {
           const std::uint32_t i = row[e];
           const std::uint32_t j = nb[e];
-          const Vec3 d = periodic ? image(x[j] - x[i]) : x[j] - x[i];
           const double ri = radius[i];
           const double rj = radius[j];
-          const double reach = ri + rj;
-          const double dist2 = norm2(d);
-          const bool touching = dist2 < reach * reach;
           const double inv_dist = 1.0 / std::sqrt(dist2);
           const Vec3 nrm = d * inv_dist;
-          const double overlap = reach - dist2 * inv_dist;
+          const double overlap = ri + rj - dist2 * inv_dist;
           double eta_n = uniform_eta_n, eta_t = uniform_eta_t;
           if constexpr (!uniform_mass) {
             const double m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
@@ -560,7 +593,7 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
           const Vec3 vt = v_rel - vn * nrm;
           const LinearSpringDashpotNormal normal{kn, eta_n};
           const double fn = normal(overlap, vn);
-          Vec3 spring = rotate_spring_into_plane(spr[e], nrm);
+          spring = rotate_spring_into_plane(spr[e], nrm);
           if constexpr (separate_drift) {
             const Vec3 vd_rel = vd[i] - vd[j] + cross(ri * wd[i] + rj * wd[j], nrm);
             spring += drift_dt * (vd_rel - dot(vd_rel, nrm) * nrm);
@@ -569,9 +602,57 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
           }
           const CoulombTangentialSpringDashpot tangential{cc.tangential_stiffness, eta_t, cc.friction};
           const Vec3 ft = tangential(spring, vt, fn);
-          spr[e] = select(touching, spring, Vec3{});
-          fo[e] = select(touching, ft - fn * nrm, Vec3{});  // on i
-          ao[e] = select(touching, cross(nrm, ft), Vec3{});
+          fij = ft - fn * nrm;
+          arm = cross(nrm, ft);
+        };
+        const auto separation = [&](std::uint32_t e) __attribute__((always_inline)) {
+          if constexpr (periodic) return image(x[nb[e]] - x[row[e]]);
+          return x[nb[e]] - x[row[e]];
+        };
+        const auto reach2 = [&](std::uint32_t e) __attribute__((always_inline)) {
+          const double reach = radius[row[e]] + radius[nb[e]];
+          return reach * reach;
+        };
+        if (chunk.dense) {
+#pragma GCC ivdep
+          for (std::uint32_t e = 0; e < m; ++e) {
+            const Vec3 d = separation(e);
+            const double dist2 = norm2(d);
+            const bool touching = dist2 < reach2(e);
+            Vec3 spring, fij, arm;
+            law(e, d, dist2, spring, fij, arm);
+            spr[e] = select(touching, spring, Vec3{});
+            fo[e] = select(touching, fij, Vec3{});
+            ao[e] = select(touching, arm, Vec3{});
+          }
+        } else {
+          std::uint32_t* hit = sc.hit.data();
+          std::uint32_t touching = 0;
+          for (std::uint32_t e = 0; e < m; ++e) {
+            const bool touches = norm2(separation(e)) < reach2(e);
+            hit[touching] = e;
+            touching += touches ? 1u : 0u;
+            fo[e] = Vec3{};
+            ao[e] = Vec3{};
+            if (!touches && (spr[e].x != 0.0 || spr[e].y != 0.0 || spr[e].z != 0.0)) spr[e] = Vec3{};
+          }
+          // Results in the order of `hit`, then back to the entries (a loop that gathers and
+          // scatters through `hit` does not vectorize).
+          Vec3* so = sc.spring_out.data();
+          Vec3* fc = sc.f_out.data();
+          Vec3* ac = sc.arm_out.data();
+#pragma GCC ivdep
+          for (std::uint32_t q = 0; q < touching; ++q) {
+            const std::uint32_t e = hit[q];
+            const Vec3 d = separation(e);
+            law(e, d, norm2(d), so[q], fc[q], ac[q]);
+          }
+          for (std::uint32_t q = 0; q < touching; ++q) {
+            const std::uint32_t e = hit[q];
+            spr[e] = so[q];
+            fo[e] = fc[q];
+            ao[e] = ac[q];
+          }
         }
         for (std::uint32_t i = ia; i < ib; ++i) {
           const double ri = radius[i];
@@ -595,7 +676,6 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
           force[i] += fi;
           torque[i] += ti;
         }
-        ia = ib;
       }
     }
 
@@ -771,7 +851,11 @@ std::size_t Solver::bytes() const {
   b += row_weight_.capacity() * sizeof(std::uint64_t);
   for (const auto& buf : spill_) b += buf.capacity() * sizeof(Load);
   b += entry_row_.capacity() * sizeof(std::uint32_t);
-  for (const auto& sc : scratch_) b += (sc.f.capacity() + sc.arm.capacity()) * sizeof(Vec3);
+  for (const auto& plan : chunks_) b += plan.capacity() * sizeof(PairChunk);
+  for (const auto& sc : scratch_)
+    b += sc.hit.capacity() * sizeof(std::uint32_t) +
+         (sc.f.capacity() + sc.arm.capacity() + sc.spring_out.capacity() + sc.f_out.capacity() + sc.arm_out.capacity()) *
+             sizeof(Vec3);
   return b;
 }
 

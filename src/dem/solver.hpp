@@ -122,6 +122,7 @@ class Solver {
   void rebuild();
   void find_near_wall();
   void prepare_thread_blocks();
+  void plan_pair_chunks();
   int wanted_threads() const;
   void check_particles_finite_and_inside() const;
   void ensure_forces();
@@ -164,12 +165,30 @@ class Solver {
   // The force pass's per-block scratch: for a chunk of list entries, each entry's force on the
   // row's particle and its lever cross(n, f_t) (the torques are r_i and r_j times it).
   static constexpr std::uint32_t pair_chunk = 256;
+  // A chunk where at least this fraction of the entries touch runs the contact law on every
+  // entry (masking the others), otherwise on the compressed touching ones only. Measured
+  // (bench/results/dem.md): all dense, the fluidized DPM bed's DEM took 52.8 s per simulated
+  // second against 38.0 with this split; the settled benchmark bed (73 % touching) is as fast
+  // as all dense.
+  static constexpr double dense_chunk_fraction = 0.5;
+  struct PairChunk {
+    std::uint32_t first_row;
+    std::uint32_t end_row;
+    bool dense;
+  };
+  std::vector<std::vector<PairChunk>> chunks_;  // per block
   struct PairScratch {
-    std::vector<Vec3> f;
-    std::vector<Vec3> arm;
+    std::vector<std::uint32_t> hit;  // the touching entries of the chunk (positions in it)
+    std::vector<Vec3> f;    // per entry: force on the row's particle
+    std::vector<Vec3> arm;  // per entry: cross(n, f_t)
+    std::vector<Vec3> spring_out, f_out, arm_out;  // per touching entry, in the order of `hit`
     void resize(std::size_t m) {
+      hit.resize(m);
       f.resize(m);
       arm.resize(m);
+      spring_out.resize(m);
+      f_out.resize(m);
+      arm_out.resize(m);
     }
   };
   std::vector<PairScratch> scratch_;
