@@ -191,15 +191,17 @@ double Solver::integrate_blocks(double dt) {
     const std::uint32_t end = row_begin_[static_cast<std::size_t>(b) + 1];
     if (!verlet) {
       for (std::uint32_t i = begin; i < end; ++i) {
-        p.v[i] += dt * ((p.force[i] + p.external_force[i]) / p.mass[i] + g);
+        // One division per particle and quantity, not per component (a division costs several
+        // multiplications; the results differ from a per-component quotient in the last bit).
+        p.v[i] += dt * ((p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
         p.omega[i] += (dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
         p.x[i] += dt * p.v[i];
         max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
       }
     } else {
       for (std::uint32_t i = begin; i < end; ++i) {
-        const Vec3 a = (p.force[i] + p.external_force[i]) / p.mass[i] + g;
-        const Vec3 alpha = (p.torque[i] + p.external_torque[i]) / p.inertia[i];
+        const Vec3 a = (p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g;
+        const Vec3 alpha = (p.torque[i] + p.external_torque[i]) * (1.0 / p.inertia[i]);
         v_half_[i] = p.v[i] + (0.5 * dt) * a;
         omega_half_[i] = p.omega[i] + (0.5 * dt) * alpha;
         p.x[i] += dt * v_half_[i];
@@ -700,7 +702,7 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
         too_many = add_wall_forces(near_wall_[q], drift_dt, uniform_mass ? &wall_eta : nullptr) || too_many;
       if (kick_dt > 0.0) {  // velocity Verlet: the closing half kick
         for (std::uint32_t i = begin; i < end; ++i) {
-          p.v[i] = v_half_[i] + (0.5 * kick_dt) * ((force[i] + p.external_force[i]) / p.mass[i] + g);
+          p.v[i] = v_half_[i] + (0.5 * kick_dt) * ((force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
           p.omega[i] = omega_half_[i] + (0.5 * kick_dt / p.inertia[i]) * (torque[i] + p.external_torque[i]);
         }
       }
