@@ -556,11 +556,11 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
       std::fill(force + begin, force + end, Vec3{});
       std::fill(torque + begin, torque + end, Vec3{});
       std::fill(spill_[t].begin(), spill_[t].end(), Load{});
-      // The rows in the chunks planned by prepare_thread_blocks. Pass A computes each list
-      // entry's force on i, its lever and its new spring (nothing is written twice, so the
-      // entries run in SIMD lanes): in a dense chunk every entry, the non-touching ones masked
-      // out; otherwise a scalar test first compresses the touching entries and only those go
-      // through the contact law. Pass B adds the results to the particles in row order, as a
+      // The rows in the chunks of plan_pair_chunks (made at each list build). Pass A computes
+      // each list entry's force on i, its lever and its new spring (nothing is written twice,
+      // so the entries run in SIMD lanes): in a dense chunk every entry, the non-touching ones
+      // masked out; otherwise a scalar test first compresses the touching entries and only those
+      // go through the contact law. Pass B adds the results to the particles in row order, as a
       // scalar loop over the rows would.
       PairScratch& sc = scratch_[t];
       for (const PairChunk& chunk : chunks_[t]) {
