@@ -98,6 +98,9 @@ Solver::Solver(SolverSettings settings, ParticleStore particles)
 
   skin_ = settings_.skin > 0.0 ? settings_.skin : 0.2 * r_max;
   if (!std::isfinite(skin_)) throw Error("the neighbour skin is not finite", "dem.skin", "give a positive length in m");
+  if (!(settings_.dense_chunk_fraction >= 0.0) || !std::isfinite(settings_.dense_chunk_fraction))
+    throw Error(fmt::format("dense_chunk_fraction must be a number >= 0, got {}", settings_.dense_chunk_fraction),
+                "dem.dense_chunk_fraction", "give a fraction of touching entries, e.g. 0.5 (the default)");
   for (std::size_t a = 0; a < 3; ++a) {
     if (!settings_.domain.periodic[a]) continue;
     const double need = 2.0 * (2.0 * r_max + skin_);
@@ -424,8 +427,8 @@ void Solver::prepare_thread_blocks() {
 }
 
 // The force pass's chunks of each block: consecutive rows of at most pair_chunk list entries
-// (a longer row alone), each marked dense when at least dense_chunk_fraction of its entries
-// touch at the positions of the last build (so that a resumed run, which has them, plans the
+// (a longer row alone), each marked dense when at least settings_.dense_chunk_fraction of its
+// entries touch at the positions of the last build (so that a resumed run, which has them, plans the
 // same way and continues bit for bit).
 void Solver::plan_pair_chunks() {
   const auto offsets = list_.offsets();
@@ -449,7 +452,7 @@ void Solver::plan_pair_chunks() {
           if (norm2(image_(x_at_build_[j] - x_at_build_[i])) < reach * reach) ++touching;
         }
       const std::uint32_t m = offsets[ib] - k0;
-      chunks_[t].push_back({ia, ib, touching >= dense_chunk_fraction * m});
+      chunks_[t].push_back({ia, ib, touching >= settings_.dense_chunk_fraction * m});
       largest = std::max(largest, m);
       ia = ib;
     }

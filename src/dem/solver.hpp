@@ -44,6 +44,13 @@ struct SolverSettings {
   double skin = 0.0;
   /// Particles are reordered by cell (spatial locality) every this many list builds; 0: never.
   int sort_every = 20;
+  /// A chunk of list entries of which at least this fraction touch (at the last build) runs the
+  /// contact law on every entry, masking the others; a sparser one first compresses its touching
+  /// entries (0: always the first, > 1: always the second). Speed only: both give the same forces.
+  /// Measured (bench/results/dem.md): all dense, the fluidized DPM bed's DEM took 52.8 s per
+  /// simulated second against 38.0 s with 0.5; the settled benchmark bed (73 % touching) runs as
+  /// fast as all dense.
+  double dense_chunk_fraction = 0.5;
 };
 
 /// The time step against the shortest contact time of the case.
@@ -162,21 +169,18 @@ class Solver {
   std::vector<std::uint32_t> near_wall_begin_;  // per block, into near_wall_
   std::vector<std::vector<Load>> spill_;
   std::vector<std::uint32_t> entry_row_;  // the row (slot i) of each list entry
-  // The force pass's per-block scratch: for a chunk of list entries, each entry's force on the
-  // row's particle and its lever cross(n, f_t) (the torques are r_i and r_j times it).
+  // The force pass works on a block's rows in chunks of at most this many list entries (a longer
+  // row alone), planned at each list build (plan_pair_chunks).
   static constexpr std::uint32_t pair_chunk = 256;
-  // A chunk where at least this fraction of the entries touch runs the contact law on every
-  // entry (masking the others), otherwise on the compressed touching ones only. Measured
-  // (bench/results/dem.md): all dense, the fluidized DPM bed's DEM took 52.8 s per simulated
-  // second against 38.0 with this split; the settled benchmark bed (73 % touching) is as fast
-  // as all dense.
-  static constexpr double dense_chunk_fraction = 0.5;
   struct PairChunk {
     std::uint32_t first_row;
     std::uint32_t end_row;
     bool dense;
   };
   std::vector<std::vector<PairChunk>> chunks_;  // per block
+  // A block's scratch for one chunk: per entry the force on the row's particle and the lever
+  // cross(n, f_t) (the torques are r_i and r_j times it); for a compressed chunk the touching
+  // entries and their results in that order.
   struct PairScratch {
     std::vector<std::uint32_t> hit;  // the touching entries of the chunk (positions in it)
     std::vector<Vec3> f;    // per entry: force on the row's particle

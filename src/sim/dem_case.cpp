@@ -118,6 +118,7 @@ DemCase read_dem_case(config::CaseFile& file) {
   const Table dem_table = root.table("dem");
   c.solver.skin = dem_table.number("skin", 0.0, Range::non_negative());
   c.solver.sort_every = static_cast<int>(dem_table.integer("sort_every", 20, Range::closed(0, 1e6)));
+  c.solver.dense_chunk_fraction = dem_table.number("dense_chunk_fraction", 0.5, Range::non_negative());
 
   const Table particles = root.table("particles");
   const auto file_name = particles.file_path("file");

@@ -159,25 +159,41 @@ TEST(Solver, ReproducibleForFixedThreadCountAndCloseAcrossCounts) {
 // The threaded force pass (reactions beyond a thread's block summed through spill buffers after
 // the barrier) on a bed where contacts cross the block boundary everywhere: a touching lattice
 // with random velocities, so every particle collides with its neighbours at once.
-TEST(Solver, ThreadBlocksAgreeOnADenseContactNetwork) {
-  ParticleStore initial;
+// 4000 spheres on a touching lattice in a walled box, random velocities of up to 1 cm/s: a dense
+// contact network with touching and non-touching pairs.
+ParticleStore dense_lattice(std::uint64_t seed) {
+  ParticleStore p;
   FillSpec spec;
   spec.region = {{0.0, 0.0, 0.0}, {0.02, 0.02, 0.0102}};
   spec.count = 4000;
-  fill_lattice(initial, spec);
-  Rng rng(11);
-  for (auto& v : initial.v) v = {0.02 * (rng.uniform() - 0.5), 0.02 * (rng.uniform() - 0.5), 0.02 * (rng.uniform() - 0.5)};
+  fill_lattice(p, spec);
+  Rng rng(seed);
+  for (auto& v : p.v) v = {0.02 * (rng.uniform() - 0.5), 0.02 * (rng.uniform() - 0.5), 0.02 * (rng.uniform() - 0.5)};
+  return p;
+}
+SolverSettings dense_lattice_settings() {
   SolverSettings s = bed_settings();
   s.domain.box = {{0.0, 0.0, 0.0}, {0.02, 0.02, 0.011}};
   s.domain.periodic = {false, false, false};
+  return s;
+}
+
+// 200 steps of 2e-5 s; the positions by id at the end, and the contact count.
+std::map<std::int64_t, Vec3> run_lattice(const SolverSettings& s, const ParticleStore& initial, std::size_t& contacts) {
+  Solver solver(s, initial);
+  for (int n = 0; n < 200; ++n) solver.step(2e-5);
+  contacts = solver.contact_count();
+  return positions_by_id(solver);
+}
+
+TEST(Solver, ThreadBlocksAgreeOnADenseContactNetwork) {
+  const ParticleStore initial = dense_lattice(11);
+  const SolverSettings s = dense_lattice_settings();
   const int saved = omp_get_max_threads();
   std::size_t contacts = 0;
   auto run = [&](int threads) {
     omp_set_num_threads(threads);
-    Solver solver(s, initial);
-    for (int n = 0; n < 200; ++n) solver.step(2e-5);
-    contacts = solver.contact_count();
-    return positions_by_id(solver);
+    return run_lattice(s, initial, contacts);
   };
   const auto two_a = run(2);
   const auto two_b = run(2);
@@ -191,6 +207,35 @@ TEST(Solver, ThreadBlocksAgreeOnADenseContactNetwork) {
   }
   std::printf("dense network, %zu contacts: 1 vs 2 threads largest position difference %.3e m\n", contacts, across);
   EXPECT_LT(across, 1e-12);
+}
+
+// A chunk runs the contact law on every entry (dense) or on its compressed touching entries; the
+// two must give the same dynamics. A dense frictional lattice with random velocities (touching
+// and non-touching pairs, walls), every other particle 1.5x heavier (the per-pair damping path),
+// both integrators, 200 steps: all dense against all compressed, positions to round-off (the two
+// loops may contract floating-point operations differently).
+TEST(Solver, DenseAndCompressedChunksGiveTheSameDynamics) {
+  ParticleStore initial = dense_lattice(17);
+  for (std::size_t i = 0; i < initial.size(); i += 2) {
+    initial.mass[i] *= 1.5;
+    initial.inertia[i] *= 1.5;
+  }
+  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet}) {
+    std::size_t contacts = 0;
+    auto run = [&](double fraction) {
+      SolverSettings s = dense_lattice_settings();
+      s.integrator = integrator;
+      s.dense_chunk_fraction = fraction;
+      return run_lattice(s, initial, contacts);
+    };
+    const auto compressed = run(2.0);
+    const auto dense = run(0.0);
+    EXPECT_GT(contacts, 2000u);
+    double worst = 0.0;
+    for (const auto& [id, x] : dense) worst = std::max(worst, norm(x - compressed.at(id)));
+    std::printf("dense vs compressed chunks, %zu contacts: largest position difference %.3e m\n", contacts, worst);
+    EXPECT_LT(worst, 1e-12) << "integrator " << static_cast<int>(integrator);
+  }
 }
 
 // The force pass works on the list in chunks of entries; a row longer than a chunk (a large
@@ -375,6 +420,11 @@ TEST(Solver, RejectsBadInput) {
   ParticleStore small;
   small.add_sphere(1, 0, {0.001, 0.005, 0.005}, {}, 1e-3, 925.0);
   EXPECT_THROW(Solver(bad, small), Error);
+  for (double fraction : {-0.1, std::nan("")}) {
+    bad = bed_settings();
+    bad.dense_chunk_fraction = fraction;
+    EXPECT_THROW(Solver(bad, one), Error);
+  }
 }
 
 TEST(Solver, DivergenceIsReportedNotHidden) {
