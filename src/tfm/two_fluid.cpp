@@ -109,6 +109,10 @@ struct TwoFluidSolver::Impl {
   std::vector<int> axes;  // active axes
   std::size_t ncell = 0;
   std::array<std::size_t, 3> nface{};
+  // face_stride[a][b]: the index distance of neighbouring faces normal to a along axis b;
+  // cell_stride[b]: the same for cells
+  std::array<std::array<std::size_t, 3>, 3> face_stride{};
+  std::array<std::size_t, 3> cell_stride{};
   double volume = 0.0;
   double dt = 0.0;       // the step the next attempt uses
   double step_dt = 0.0;  // the step of the attempt in progress
@@ -145,6 +149,9 @@ struct TwoFluidSolver::Impl {
     for (int a = 0; a < 3; ++a)
       if (grid.is_active(a)) axes.push_back(a);
     ncell = grid.cell_count();
+    const auto nx = static_cast<std::size_t>(n[0]), ny = static_cast<std::size_t>(n[1]);
+    cell_stride = {1, nx, nx * ny};
+    for (std::size_t a = 0; a < 3; ++a) face_stride[a] = {1, nx + (a == 0), (nx + (a == 0)) * (ny + (a == 1))};
     for (int a : axes) {
       auto m = n;
       m[static_cast<std::size_t>(a)] += 1;
@@ -178,7 +185,7 @@ struct TwoFluidSolver::Impl {
     std::vector<Eigen::Triplet<double>> t;
     for (Eigen::Index i = 0; i < N; ++i) t.emplace_back(i, i, 1.0);
     for (int a : axes)
-      faces_of(a, [&](const Index3& f) {
+      faces_of(a, [&](const Index3& f, std::size_t) {
         if (boundary_face(a, f)) return;
         const auto pl = static_cast<Eigen::Index>(cell(f - fluid::unit_index(a))), pr = static_cast<Eigen::Index>(cell(f));
         t.emplace_back(pl, pr, 1.0);
@@ -197,10 +204,10 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       face_slot[sa].assign(nface[sa], {0, 0, 0, 0});
-      faces_of(a, [&](const Index3& f) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;
         const auto pl = static_cast<Eigen::Index>(cell(f - fluid::unit_index(a))), pr = static_cast<Eigen::Index>(cell(f));
-        face_slot[sa][face(a, f)] = {slot(pl, pl), slot(pr, pr), slot(pl, pr), slot(pr, pl)};
+        face_slot[sa][fi] = {slot(pl, pl), slot(pr, pr), slot(pl, pr), slot(pr, pl)};
       });
     }
   }
@@ -227,30 +234,35 @@ struct TwoFluidSolver::Impl {
   // The loops below over faces or cells whose bodies write only their own element run on
   // settings.threads OpenMP threads (static schedule; each element's arithmetic is the same
   // whatever the thread count, so the results do not depend on it). Bodies must not throw.
+  // They call f(Index3, flat index of the face or cell), x fastest; the threads share out the rows
+  // of x, so that no element needs a division to find its Index3.
+  template <class F>
+  void parallel_block(const Index3& m, F&& f) const {
+    const long total = static_cast<long>(m[0]) * m[1] * m[2];
+#pragma omp parallel for collapse(2) schedule(static) num_threads(s.threads) if (s.threads > 1 && total >= 1024)
+    for (int k = 0; k < m[2]; ++k)
+      for (int j = 0; j < m[1]; ++j) {
+        std::size_t index = static_cast<std::size_t>(m[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(m[1]) * static_cast<std::size_t>(k));
+        for (int i = 0; i < m[0]; ++i, ++index) f(Index3{i, j, k}, index);
+      }
+  }
   template <class F>
   void parallel_faces_of(int a, F&& f) const {
     auto m = n;
     m[static_cast<std::size_t>(a)] += 1;
-    const long mx = m[0], my = m[1], total = mx * my * m[2];
-#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && total >= 1024)
-    for (long idx = 0; idx < total; ++idx)
-      f(Index3{static_cast<int>(idx % mx), static_cast<int>((idx / mx) % my), static_cast<int>(idx / (mx * my))});
+    parallel_block(m, f);
   }
   template <class F>
-  void parallel_cells(F&& f) const {
-    const long mx = n[0], my = n[1], total = mx * my * n[2];
-#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && total >= 1024)
-    for (long idx = 0; idx < total; ++idx)
-      f(Index3{static_cast<int>(idx % mx), static_cast<int>((idx / mx) % my), static_cast<int>(idx / (mx * my))});
-  }
+  void parallel_cells(F&& f) const { parallel_block(n, f); }
 
   template <class F>
   void faces_of(int a, F&& f) const {
     auto m = n;
     m[static_cast<std::size_t>(a)] += 1;
+    std::size_t index = 0;
     for (int k = 0; k < m[2]; ++k)
       for (int j = 0; j < m[1]; ++j)
-        for (int i = 0; i < m[0]; ++i) f(Index3{i, j, k});
+        for (int i = 0; i < m[0]; ++i, ++index) f(Index3{i, j, k}, index);
   }
   // A face whose velocity is fixed by a wall, the distributor or (for the solids) the top.
   bool boundary_face(int a, const Index3& f) const { return along(f, a) == 0 || along(f, a) == count(a); }
@@ -271,30 +283,37 @@ struct TwoFluidSolver::Impl {
       auto& out = centre_velocity[sa];
       out.resize(ncell);
       const auto& v = st.solids_velocity[sa];
-      fluid::for_each_cell(grid, [&](const Index3& p) { out[cell(p)] = 0.5 * (v[face(a, p)] + v[face(a, p + fluid::unit_index(a))]); });
+      const std::size_t up = face_stride[sa][sa];
+      parallel_cells([&](const Index3& c, std::size_t p) {
+        const std::size_t lo = face(a, c);
+        out[p] = 0.5 * (v[lo] + v[lo + up]);
+      });
     }
   }
 
-  closures::StrainRate strain_rate(const TwoFluidState& st, const Index3& c) const {
+  // at cell c (flat index p)
+  closures::StrainRate strain_rate(const TwoFluidState& st, const Index3& c, std::size_t p) const {
     // Normal rates from the faces of the cell, shear rates from cell-centred velocities (central
     // differences inside, one-sided next to the boundary).
     std::array<std::array<double, 3>, 3> grad{};  // grad[a][b] = d v_a / d x_b
-    // cell-centred velocities of `st` (update_centres(st) first)
-    auto centre_v = [&](int a, const Index3& p) { return centre_velocity[static_cast<std::size_t>(a)][cell(p)]; };
     for (int a : axes) {
+      const auto sa = static_cast<std::size_t>(a);
+      const auto& centre = centre_velocity[sa];  // of `st` (update_centres(st) first)
       for (int b : axes) {
+        const auto sb = static_cast<std::size_t>(b);
         if (a == b) {
-          const auto& v = st.solids_velocity[static_cast<std::size_t>(a)];
-          grad[a][b] = (v[face(a, c + fluid::unit_index(a))] - v[face(a, c)]) / h(a);
+          const auto& v = st.solids_velocity[sa];
+          const std::size_t lo = face(a, c);
+          grad[sa][sb] = (v[lo + face_stride[sa][sa]] - v[lo]) / h(a);
         } else {
-          const Index3 lo = c - fluid::unit_index(b), hi = c + fluid::unit_index(b);
-          const bool has_lo = inside(lo), has_hi = inside(hi);
+          const std::size_t step = cell_stride[sb];
+          const bool has_lo = along(c, b) > 0, has_hi = along(c, b) + 1 < count(b);
           if (has_lo && has_hi)
-            grad[a][b] = (centre_v(a, hi) - centre_v(a, lo)) / (2.0 * h(b));
+            grad[sa][sb] = (centre[p + step] - centre[p - step]) / (2.0 * h(b));
           else if (has_hi)
-            grad[a][b] = (centre_v(a, hi) - centre_v(a, c)) / h(b);
+            grad[sa][sb] = (centre[p + step] - centre[p]) / h(b);
           else if (has_lo)
-            grad[a][b] = (centre_v(a, c) - centre_v(a, lo)) / h(b);
+            grad[sa][sb] = (centre[p] - centre[p - step]) / h(b);
         }
       }
     }
@@ -311,13 +330,12 @@ struct TwoFluidSolver::Impl {
   void update_closures(const TwoFluidState& st) {
     const auto& mat = s.solids;
     update_centres(st);
-    parallel_cells([&](const Index3& c) {
-      const std::size_t p = cell(c);
+    parallel_cells([&](const Index3& c, std::size_t p) {
       const double es = std::max(st.solids_fraction[p], 0.0);
       const double theta = st.granular_temperature[p];
       const auto k = closures::evaluate(s.kinetic_theory, mat, es, theta);
       const double pf = s.frictional_pressure(s.frictional, es, mat.max_packing);
-      const auto d = strain_rate(st, c);
+      const auto d = strain_rate(st, c, p);
       const double mu_f = pf > 0.0 ? closures::schaeffer_frictional_viscosity(
                                          pf, s.frictional.friction_angle, closures::deviatoric_strain_rate_invariant(d))
                                    : 0.0;
@@ -336,34 +354,39 @@ struct TwoFluidSolver::Impl {
     });
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      faces_of(a, [&](const Index3& f) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         const Index3 l = f - fluid::unit_index(a);
         double mu = 0.0;
         if (inside(l) && inside(f)) mu = 0.5 * (shear_visc[cell(l)] + shear_visc[cell(f)]);
         else if (inside(f)) mu = shear_visc[cell(f)];
         else if (inside(l)) mu = shear_visc[cell(l)];
-        face_mu[sa][face(a, f)] = mu;
+        face_mu[sa][fi] = mu;
       });
     }
   }
 
   double face_solids_fraction(const TwoFluidState& st, int a, const Index3& f) const {
-    const Index3 l = f - fluid::unit_index(a);
-    const bool hl = inside(l), hr = inside(f);
-    if (hl && hr) return 0.5 * (st.solids_fraction[cell(l)] + st.solids_fraction[cell(f)]);
-    return hl ? st.solids_fraction[cell(l)] : st.solids_fraction[cell(f)];
+    const bool hl = along(f, a) > 0, hr = along(f, a) < count(a);  // the cells l = f - e_a and f inside
+    const std::size_t r = cell(f), l = r - cell_stride[static_cast<std::size_t>(a)];
+    if (hl && hr) return 0.5 * (st.solids_fraction[l] + st.solids_fraction[r]);
+    return hl ? st.solids_fraction[l] : st.solids_fraction[r];
   }
 
   // Component b of a velocity field averaged to face f normal to a (b != a): the four b-faces of
   // the two cells that share f.
   double transverse(const std::array<std::vector<double>, 3>& vel, int a, int b, const Index3& f) const {
-    const Index3 l = f - fluid::unit_index(a);
-    const auto& v = vel[static_cast<std::size_t>(b)];
+    const auto sa = static_cast<std::size_t>(a), sb = static_cast<std::size_t>(b);
+    const auto& v = vel[sb];
+    // the b-faces below (lo) and above (lo + up) the cells l = f - e_a and f
+    const std::size_t lo_f = face(b, f), lo_l = lo_f - face_stride[sb][sa], up = face_stride[sb][sb];
     double sum = 0.0;
     int used = 0;
-    for (const Index3& c : {l, f}) {
-      if (!inside(c)) continue;
-      sum += v[face(b, c)] + v[face(b, c + fluid::unit_index(b))];
+    if (along(f, a) > 0) {
+      sum += v[lo_l] + v[lo_l + up];
+      used += 2;
+    }
+    if (along(f, a) < count(a)) {
+      sum += v[lo_f] + v[lo_f + up];
       used += 2;
     }
     return used > 0 ? sum / used : 0.0;
@@ -373,9 +396,8 @@ struct TwoFluidSolver::Impl {
   void update_drag(const TwoFluidState& st) {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      parallel_faces_of(a, [&](const Index3& f) {
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         const double es = std::clamp(face_solids_fraction(st, a, f), 0.0, s.solids.max_packing);
-        const std::size_t fi = face(a, f);
         double slip2 = 0.0;
         for (int b : axes) {
           const auto sb = static_cast<std::size_t>(b);
@@ -392,13 +414,15 @@ struct TwoFluidSolver::Impl {
                                             : 0.0;
       });
     }
-    fluid::for_each_cell(grid, [&](const Index3& c) {
+    parallel_cells([&](const Index3& c, std::size_t p) {
       double sum = 0.0;
       for (int a : axes) {
-        const auto& b = beta[static_cast<std::size_t>(a)];
-        sum += 0.5 * (b[face(a, c)] + b[face(a, c + fluid::unit_index(a))]);
+        const auto sa = static_cast<std::size_t>(a);
+        const auto& b = beta[sa];
+        const std::size_t lo = face(a, c);
+        sum += 0.5 * (b[lo] + b[lo + face_stride[sa][sa]]);
       }
-      beta_cell[cell(c)] = sum / static_cast<double>(axes.size());
+      beta_cell[p] = sum / static_cast<double>(axes.size());
     });
   }
 
@@ -445,15 +469,18 @@ struct TwoFluidSolver::Impl {
       const auto sa = static_cast<std::size_t>(a);
       const double ha = h(a);
       const double g_a = s.gravity[a];
-      parallel_faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      const auto& ug = st.gas_velocity[sa];
+      const auto& us = st.solids_velocity[sa];
+      const auto& mu_face = face_mu[sa];
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         const bool outlet = outlet_face(a, f);
         if (boundary_face(a, f) && !outlet) {
           uhat[sa][fi] = vhat[sa][fi] = dg[sa][fi] = ds[sa][fi] = cg[sa][fi] = cs[sa][fi] = 0.0;
           return;
         }
-        const Index3 l = f - fluid::unit_index(a);
-        const double es = std::clamp(face_solids_fraction(st, a, f), 0.0, 1.0);
+        // the cells on the two sides (r lies beyond the domain at the outlet and is not read there)
+        const std::size_t cr = cell(f), cl = cr - cell_stride[sa];
+        const double es = std::clamp(outlet ? st.solids_fraction[cl] : 0.5 * (st.solids_fraction[cl] + st.solids_fraction[cr]), 0.0, 1.0);
         const double eg = 1.0 - es;
         // gas: accumulation with eps_g at both levels (non-conservative form d/dt of u at eps_g^(n+1))
         double Ag = eg * rho_g * V / step_dt;
@@ -467,18 +494,17 @@ struct TwoFluidSolver::Impl {
         }
         Rg += eg * rho_g * g_a * V;
         if (!outlet) Rs += es * rho_s * g_a * V;
-        const auto& ug = st.gas_velocity[sa];
-        const auto& us = st.solids_velocity[sa];
         for (int b : axes) {
           const double hb = h(b);
           const auto sb = static_cast<std::size_t>(b);
+          const std::size_t step = face_stride[sa][sb];
           const double wg = b == a ? ug[fi] : transverse_gas[sa][sb][fi];
           const double ws = b == a ? us[fi] : transverse_solids[sa][sb][fi];
+          const int last = b == a ? count(b) : count(b) - 1;
           for (int side = 0; side < 2; ++side) {
-            const Index3 nb = side == 0 ? f - fluid::unit_index(b) : f + fluid::unit_index(b);
-            const int pos = along(nb, b);
-            const int last = b == a ? count(b) : count(b) - 1;
+            const int pos = along(f, b) + (side == 0 ? -1 : 1);
             const bool exists = pos >= 0 && pos <= last;
+            const std::size_t nb = side == 0 ? fi - step : fi + step;  // the neighbour face, if it exists
             // convection (upwind, non-conservative) and diffusion coefficients of the neighbour
             const double conv_g = eg * rho_g * V / hb * (side == 0 ? std::max(wg, 0.0) : std::max(-wg, 0.0));
             const double diff_g = eg * mu_g * V / (hb * hb);
@@ -486,19 +512,18 @@ struct TwoFluidSolver::Impl {
             double mu_s = 0.0;
             if (b == a) {
               // the normal stress d/dx_a(2 mu dv_a/dx_a): the deformation and its transpose (the
-              // transpose loop below covers b != a only)
-              const Index3 c = side == 0 ? l : f;
-              mu_s = inside(c) ? 2.0 * shear_visc[cell(c)] : 0.0;
+              // transpose loop below covers b != a only); the cell l or r of the side
+              mu_s = side == 0 ? 2.0 * shear_visc[cl] : outlet ? 0.0 : 2.0 * shear_visc[cr];
             } else {
-              mu_s = exists ? 0.5 * (face_mu[sa][fi] + face_mu[sa][face(a, nb)]) : face_mu[sa][fi];
+              mu_s = exists ? 0.5 * (mu_face[fi] + mu_face[nb]) : mu_face[fi];
             }
             const double diff_s = mu_s * V / (hb * hb);
             if (exists) {
               Ag += conv_g + diff_g;
-              Rg += (conv_g + diff_g) * ug[face(a, nb)];
+              Rg += (conv_g + diff_g) * ug[nb];
               if (!outlet) {
                 As += conv_s + diff_s;
-                Rs += (conv_s + diff_s) * us[face(a, nb)];
+                Rs += (conv_s + diff_s) * us[nb];
               }
             } else if (b != a) {
               Ag += (conv_g + diff_g) * (1.0 - ghost_factor(b, side, true));
@@ -510,24 +535,27 @@ struct TwoFluidSolver::Impl {
         }
         if (!outlet) {
           // explicit parts of the solids stress: d/dx_b(mu dv_b/dx_a) for b != a + d/dx_a((lambda - 2/3 mu) div v)
-          const double ql = (bulk_visc[cell(l)] - 2.0 / 3.0 * shear_visc[cell(l)]) * div_v[cell(l)];
-          const double qr = (bulk_visc[cell(f)] - 2.0 / 3.0 * shear_visc[cell(f)]) * div_v[cell(f)];
+          const double ql = (bulk_visc[cl] - 2.0 / 3.0 * shear_visc[cl]) * div_v[cl];
+          const double qr = (bulk_visc[cr] - 2.0 / 3.0 * shear_visc[cr]) * div_v[cr];
           double explicit_stress = (qr - ql) / ha;
           for (int b : axes) {
             if (b == a) continue;
-            const auto& vb = st.solids_velocity[static_cast<std::size_t>(b)];
-            const Index3 eb = fluid::unit_index(b);
+            const auto sb = static_cast<std::size_t>(b);
+            const auto& vb = st.solids_velocity[sb];
+            const std::size_t step = face_stride[sa][sb];
+            // the b-faces below the cells r = f and l = f - e_a, and the distance to those above
+            const std::size_t below_r = face(b, f), below_l = below_r - face_stride[sb][sa], up = face_stride[sb][sb];
             auto edge = [&](int side) {
-              const Index3 nb = side == 0 ? f - eb : f + eb;
-              const double mu = inside(nb) ? 0.5 * (face_mu[sa][fi] + face_mu[sa][face(a, nb)]) : face_mu[sa][fi];
-              const Index3 fr = side == 0 ? f : f + eb, fl = side == 0 ? l : l + eb;
-              return mu * (vb[face(b, fr)] - vb[face(b, fl)]) / ha;
+              const bool has_neighbour = side == 0 ? along(f, b) > 0 : along(f, b) + 1 < count(b);
+              const double mu = has_neighbour ? 0.5 * (mu_face[fi] + mu_face[side == 0 ? fi - step : fi + step]) : mu_face[fi];
+              const std::size_t fr = side == 0 ? below_r : below_r + up, fl = side == 0 ? below_l : below_l + up;
+              return mu * (vb[fr] - vb[fl]) / ha;
             };
             explicit_stress += (edge(1) - edge(0)) / h(b);
           }
           Rs += V * explicit_stress;
           // solids pressure gradient (kinetic + frictional), explicit in this iterate
-          Rs -= V * (solids_pressure[cell(f)] - solids_pressure[cell(l)]) / ha;
+          Rs -= V * (solids_pressure[cr] - solids_pressure[cl]) / ha;
         }
         const double B = outlet ? 0.0 : beta[sa][fi] * V;
         const double det = (Ag + B) * (As + B) - B * B;
@@ -543,28 +571,35 @@ struct TwoFluidSolver::Impl {
   }
 
   double upwind_fraction(const std::vector<double>& frac, int a, const Index3& f, double velocity) const {
-    const Index3 l = f - fluid::unit_index(a);
-    const bool hl = inside(l), hr = inside(f);
-    if (hl && hr) return velocity >= 0.0 ? frac[cell(l)] : frac[cell(f)];
-    return hl ? frac[cell(l)] : frac[cell(f)];
+    const bool hl = along(f, a) > 0, hr = along(f, a) < count(a);  // the cells l = f - e_a and f inside
+    const std::size_t r = cell(f), l = r - cell_stride[static_cast<std::size_t>(a)];
+    if (hl && hr) return velocity >= 0.0 ? frac[l] : frac[r];
+    return hl ? frac[l] : frac[r];
   }
 
   // The limited part of the face value (the face value less the upwind one) of the settings'
   // scheme; 0 for upwind, at boundary faces and where the far upwind cell is outside.
   double limited_correction(const std::vector<double>& frac, int a, const Index3& f, double velocity) const {
     if (s.fraction_scheme == FractionScheme::upwind) return 0.0;
-    const Index3 l = f - fluid::unit_index(a);
-    if (!inside(l) || !inside(f)) return 0.0;
+    const int pos = along(f, a);
+    if (pos == 0 || pos == count(a)) return 0.0;
     const bool forward = velocity >= 0.0;
-    const Index3 up = forward ? l : f, down = forward ? f : l;
-    const Index3 far = forward ? l - fluid::unit_index(a) : f + fluid::unit_index(a);
-    if (!inside(far)) return 0.0;
-    const double eu = frac[cell(up)];
-    return limited_face_value(s.fraction_scheme, frac[cell(far)], eu, frac[cell(down)]) - eu;
+    if (forward ? pos < 2 : pos + 1 >= count(a)) return 0.0;  // the far cell l - e_a or f + e_a outside
+    const std::size_t step = cell_stride[static_cast<std::size_t>(a)], r = cell(f), l = r - step;
+    const std::size_t up = forward ? l : r, down = forward ? r : l, far = forward ? l - step : r + step;
+    const double eu = frac[up];
+    return limited_face_value(s.fraction_scheme, frac[far], eu, frac[down]) - eu;
   }
 
   double face_fraction(const std::vector<double>& frac, int a, const Index3& f, double velocity) const {
     return upwind_fraction(frac, a, f, velocity) + limited_correction(frac, a, f, velocity);
+  }
+  // face_fraction for the gas and for the solids velocity of face f (only the directions matter:
+  // one evaluation where both phases cross the face the same way)
+  std::pair<double, double> face_fractions(const std::vector<double>& frac, int a, const Index3& f, double gas_velocity,
+                                           double solids_velocity) const {
+    const double gas = face_fraction(frac, a, f, gas_velocity);
+    return {gas, (gas_velocity >= 0.0) == (solids_velocity >= 0.0) ? gas : face_fraction(frac, a, f, solids_velocity)};
   }
 
   // --- step 3: pressure from the divergence-free mixture volume flux ---
@@ -577,11 +612,9 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a), ha = h(a);
-      parallel_faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f) && !outlet_face(a, f)) return;
-        const double es_g = face_fraction(st.solids_fraction, a, f, st.gas_velocity[sa][fi]);
-        const double es_s = face_fraction(st.solids_fraction, a, f, st.solids_velocity[sa][fi]);
+        const auto [es_g, es_s] = face_fractions(st.solids_fraction, a, f, st.gas_velocity[sa][fi], st.solids_velocity[sa][fi]);
         face_flux[sa][fi] = A * ((1.0 - es_g) * uhat[sa][fi] + es_s * vhat[sa][fi]);
         face_k[sa][fi] = outlet_face(a, f) ? A * ((1.0 - es_g) * dg[sa][fi]) / (0.5 * ha)
                                            : A * ((1.0 - es_g) * dg[sa][fi] + es_s * ds[sa][fi]) / ha;
@@ -590,8 +623,7 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a);
-      faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         const Index3 l = f - fluid::unit_index(a);
         if (inlet_face(a, f)) {
           rhs[cell(f)] += U * A;  // inflow into the bottom cell
@@ -621,8 +653,7 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double ha = h(a);
-      faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (inlet_face(a, f)) {
           const double es = st.solids_fraction[cell(f)];
           st.gas_velocity[sa][fi] = U / std::max(1.0 - es, 1.0e-3);
@@ -658,9 +689,8 @@ struct TwoFluidSolver::Impl {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a);
       // the TVD part of each face's flux by deferred correction (from the last iterate), in parallel
-      parallel_faces_of(a, [&](const Index3& f) {
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;
-        const std::size_t fi = face(a, f);
         const double v = st.solids_velocity[sa][fi];
         face_flux[sa][fi] = A * v * limited_correction(previous, a, f, v);
       });
@@ -668,11 +698,10 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a), ha = h(a);
-      faces_of(a, [&](const Index3& f) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;  // no solids cross any boundary
-        const std::size_t fi = face(a, f);
-        const Index3 l = f - fluid::unit_index(a);
-        const auto pl = static_cast<Eigen::Index>(cell(l)), pr = static_cast<Eigen::Index>(cell(f));
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
+        const auto pl = static_cast<Eigen::Index>(l), pr = static_cast<Eigen::Index>(r);
         const double v = st.solids_velocity[sa][fi];
         const double F = A * v;
         // upwind convection: from l to r if v > 0
@@ -685,15 +714,15 @@ struct TwoFluidSolver::Impl {
         const double tvd_flux = face_flux[sa][fi];
         rhs[pl] -= tvd_flux;
         rhs[pr] += tvd_flux;
-        const double es_f = 0.5 * (previous[cell(l)] + previous[cell(f)]);
-        const double slope = 0.5 * (pressure_slope[cell(l)] + pressure_slope[cell(f)]);
+        const double es_f = 0.5 * (previous[l] + previous[r]);
+        const double slope = 0.5 * (pressure_slope[l] + pressure_slope[r]);
         const double D = A * es_f * cs[sa][fi] * slope / ha;
         {
           values[slot[0]] += D;
           values[slot[1]] += D;
           values[slot[2]] += -D;
           values[slot[3]] += -D;
-          const double explicit_flux = D * (previous[cell(f)] - previous[cell(l)]);  // from r to l
+          const double explicit_flux = D * (previous[r] - previous[l]);  // from r to l
           rhs[pl] += -explicit_flux;
           rhs[pr] += explicit_flux;
         }
@@ -724,9 +753,8 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double ha = h(a);
-      faces_of(a, [&](const Index3& f) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;
-        const std::size_t fi = face(a, f);
         const Index3 l = f - fluid::unit_index(a);
         const double change = ((st.solids_fraction[cell(f)] - st.solids_fraction[cell(l)]) -
                                (previous[cell(f)] - previous[cell(l)])) / ha;
@@ -782,21 +810,19 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a);
-      parallel_faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         double flux = 0.0;
         if (inlet_face(a, f)) flux = s.superficial_velocity * A;
         else if (boundary_face(a, f) && !outlet_face(a, f)) flux = 0.0;
         else {
-          const double eg = 1.0 - face_fraction(st.solids_fraction, a, f, st.gas_velocity[sa][fi]);
-          const double es = face_fraction(st.solids_fraction, a, f, st.solids_velocity[sa][fi]);
-          flux = A * (eg * st.gas_velocity[sa][fi] + es * st.solids_velocity[sa][fi]);
+          const auto [es_g, es] = face_fractions(st.solids_fraction, a, f, st.gas_velocity[sa][fi], st.solids_velocity[sa][fi]);
+          flux = A * ((1.0 - es_g) * st.gas_velocity[sa][fi] + es * st.solids_velocity[sa][fi]);
         }
         face_flux[sa][fi] = flux;
       });
-      faces_of(a, [&](const Index3& f) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         const Index3 l = f - fluid::unit_index(a);
-        const double flux = face_flux[sa][face(a, f)];
+        const double flux = face_flux[sa][fi];
         if (inside(l)) div[cell(l)] += flux;
         if (inside(f)) div[cell(f)] -= flux;
       });
@@ -818,7 +844,7 @@ struct TwoFluidSolver::Impl {
         const double es = st.solids_fraction[p];
         double t = tmin;
         if (es > tiny_solids) {
-          t = closures::algebraic_granular_temperature(s.kinetic_theory, mat, es, strain_rate(st, c), beta_cell[p]);
+          t = closures::algebraic_granular_temperature(s.kinetic_theory, mat, es, strain_rate(st, c, p), beta_cell[p]);
           if (!finite(t)) t = 1.0;
         }
         st.granular_temperature[p] = std::clamp(t, tmin, 1.0);
@@ -828,15 +854,14 @@ struct TwoFluidSolver::Impl {
     temperature_matrix.clear();
     std::vector<double>& rhs = band_rhs;
     const double V = volume, rho_s = mat.particle_density;
-    parallel_cells([&](const Index3& c) {  // each cell writes its own row
-      const std::size_t p = cell(c);
+    parallel_cells([&](const Index3& c, std::size_t p) {  // each cell writes its own row
       const double es = std::max(st.solids_fraction[p], 0.0);
       const double es_in = std::max(es, tiny_solids);
       const double theta = std::max(old.granular_temperature[p], tmin);
       const double a0 = 1.5 * rho_s * es_in * V / step_dt;
       double diag = a0;
       double b = a0 * old.granular_temperature[p];
-      const auto d = strain_rate(st, c);
+      const auto d = strain_rate(st, c, p);
       const double tr = d.trace();
       // production sigma_s : grad v = -p_s tr D + 2 mu D:D + (lambda - 2/3 mu) (tr D)^2; the kinetic
       // pressure (proportional to Theta) implicit when it removes energy (expansion)
@@ -1039,16 +1064,16 @@ TwoFluidState TwoFluidSolver::initial_bed(double bed_height, double solids_fract
     st.solids_velocity[sa].assign(m.nface[sa], 0.0);
   }
   if (m.grid.is_active(2)) {
-    m.faces_of(2, [&](const Index3& f) {
+    m.faces_of(2, [&](const Index3& f, std::size_t fi) {
       if (m.along(f, 2) == 0) return;
       const Index3 l = f - fluid::unit_index(2);
       const double es = m.inside(f) ? 0.5 * (st.solids_fraction[m.cell(l)] + st.solids_fraction[m.cell(f)])
                                     : st.solids_fraction[m.cell(l)];
-      st.gas_velocity[2][m.face(2, f)] = m.s.superficial_velocity / (1.0 - es);
+      st.gas_velocity[2][fi] = m.s.superficial_velocity / (1.0 - es);
     });
-    m.faces_of(2, [&](const Index3& f) {
+    m.faces_of(2, [&](const Index3& f, std::size_t fi) {
       if (m.along(f, 2) == 0)
-        st.gas_velocity[2][m.face(2, f)] = m.s.superficial_velocity / (1.0 - st.solids_fraction[m.cell(f)]);
+        st.gas_velocity[2][fi] = m.s.superficial_velocity / (1.0 - st.solids_fraction[m.cell(f)]);
     });
   }
   return st;
