@@ -6,27 +6,32 @@
 namespace bedmix::tfm {
 
 BandedMatrix::BandedMatrix(std::size_t n, std::size_t half_bandwidth)
-    : n_(n), b_(std::min(half_bandwidth, n > 0 ? n - 1 : 0)), w_(2 * b_ + 1), band_(n * w_, 0.0) {}
+    : n_(n),
+      b_(std::min(half_bandwidth, n > 0 ? n - 1 : 0)),
+      upper_((b_ + 7) / 8 * 8),
+      w_(b_ + 1 + upper_),
+      band_(n * w_, 0.0) {}
 
 void BandedMatrix::clear() { std::fill(band_.begin(), band_.end(), 0.0); }
 
 bool BandedMatrix::factorize() {
   // Row k is the pivot row; rows k+1 .. k+b lose their entries in column k. Row i's slot for
   // column j is i w + (j + b - i), so row k's columns k .. k+b and row i's same columns are both
-  // contiguous.
+  // contiguous. The update runs over columns k+1 .. k+upper: beyond k+b (or the last column) the
+  // pivot row holds zeros, which change nothing (row i's slots reach column i + upper >= k+upper).
   for (std::size_t k = 0; k < n_; ++k) {
-    double* pivot_row = &band_[k * w_ + b_];  // (k, k), (k, k+1), ...
-    const double pivot = pivot_row[0];
+    const double* pivot_row = &band_[k * w_ + b_ + 1];  // (k, k+1), (k, k+2), ...
+    const double pivot = pivot_row[-1];
     if (!(std::abs(pivot) > 0.0) || !std::isfinite(pivot)) return false;
     const std::size_t last = std::min(n_ - 1, k + b_);
-    const std::size_t width = last - k;  // columns k+1 .. last
     const double inv = 1.0 / pivot;
     for (std::size_t i = k + 1; i <= last; ++i) {
       double* row = &band_[i * w_ + (k + b_ - i)];  // (i, k), (i, k+1), ...
       const double l = row[0] * inv;
       row[0] = l;
       if (l == 0.0) continue;
-      for (std::size_t c = 1; c <= width; ++c) row[c] -= l * pivot_row[c];
+      for (std::size_t block = 0; block < upper_; block += 8)
+        for (std::size_t c = block; c < block + 8; ++c) row[1 + c] -= l * pivot_row[c];
     }
   }
   return true;

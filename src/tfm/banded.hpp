@@ -12,8 +12,9 @@
 
 namespace bedmix::tfm {
 
-/// A square matrix with half-bandwidth `b` (entry (i, j) is zero for |i - j| > b), stored by rows
-/// with 2b + 1 slots each. add() accumulates entries; factorize() then solve() solves A x = r by
+/// A square matrix with half-bandwidth `b` (entry (i, j) is zero for |i - j| > b), stored by rows:
+/// row i holds columns i - b .. i + u with u = b rounded up to a multiple of 8 (the slots beyond
+/// i + b stay zero), so that the elimination updates whole 8-wide blocks without a remainder loop. add() accumulates entries; factorize() then solve() solves A x = r by
 /// LU without pivoting, which is stable for the diagonally dominant matrices the solver assembles
 /// (GVL 4.3.5; the granular-temperature matrix is strictly diagonally dominant by rows).
 class BandedMatrix {
@@ -36,7 +37,9 @@ class BandedMatrix {
 
 
  private:
-  std::size_t n_ = 0, b_ = 0, w_ = 1;
+  std::size_t n_ = 0, b_ = 0;
+  std::size_t upper_ = 0;  // b rounded up to a multiple of 8
+  std::size_t w_ = 1;      // slots per row, b + 1 + upper_
   std::vector<double> band_;
 };
 

@@ -465,9 +465,21 @@ struct TwoFluidSolver::Impl {
   void momentum(const TwoFluidState& old, const TwoFluidState& st) {
     const double rho_g = s.gas_density, rho_s = s.solids.particle_density, mu_g = s.gas_viscosity;
     const double V = volume;
+    // the factors of the coefficients that are the same on every face (divisions out of the face loop)
+    const double gas_inertia = rho_g * V / step_dt, solids_inertia = rho_s * V / step_dt;
+    std::array<double, 3> per_h{}, gas_convection{}, solids_convection{}, gas_diffusion{}, diffusion{};
+    for (int b : axes) {
+      const auto sb = static_cast<std::size_t>(b);
+      const double hb = h(b);
+      per_h[sb] = 1.0 / hb;
+      gas_convection[sb] = rho_g * V / hb;
+      solids_convection[sb] = rho_s * V / hb;
+      diffusion[sb] = V / (hb * hb);
+      gas_diffusion[sb] = mu_g * diffusion[sb];
+    }
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      const double ha = h(a);
+      const double per_ha = per_h[sa];
       const double g_a = s.gravity[a];
       const auto& ug = st.gas_velocity[sa];
       const auto& us = st.solids_velocity[sa];
@@ -483,10 +495,10 @@ struct TwoFluidSolver::Impl {
         const double es = std::clamp(outlet ? st.solids_fraction[cl] : 0.5 * (st.solids_fraction[cl] + st.solids_fraction[cr]), 0.0, 1.0);
         const double eg = 1.0 - es;
         // gas: accumulation with eps_g at both levels (non-conservative form d/dt of u at eps_g^(n+1))
-        double Ag = eg * rho_g * V / step_dt;
+        double Ag = eg * gas_inertia;
         double Rg = Ag * old.gas_velocity[sa][fi];
         const double es_in = std::max(es, tiny_solids);
-        double As = es_in * rho_s * V / step_dt;
+        double As = es_in * solids_inertia;
         double Rs = As * old.solids_velocity[sa][fi];
         if (outlet) {
           As = 1.0;  // solids velocity 0: the top holds the solids
@@ -495,7 +507,6 @@ struct TwoFluidSolver::Impl {
         Rg += eg * rho_g * g_a * V;
         if (!outlet) Rs += es * rho_s * g_a * V;
         for (int b : axes) {
-          const double hb = h(b);
           const auto sb = static_cast<std::size_t>(b);
           const std::size_t step = face_stride[sa][sb];
           const double wg = b == a ? ug[fi] : transverse_gas[sa][sb][fi];
@@ -506,9 +517,9 @@ struct TwoFluidSolver::Impl {
             const bool exists = pos >= 0 && pos <= last;
             const std::size_t nb = side == 0 ? fi - step : fi + step;  // the neighbour face, if it exists
             // convection (upwind, non-conservative) and diffusion coefficients of the neighbour
-            const double conv_g = eg * rho_g * V / hb * (side == 0 ? std::max(wg, 0.0) : std::max(-wg, 0.0));
-            const double diff_g = eg * mu_g * V / (hb * hb);
-            double conv_s = es * rho_s * V / hb * (side == 0 ? std::max(ws, 0.0) : std::max(-ws, 0.0));
+            const double conv_g = eg * gas_convection[sb] * (side == 0 ? std::max(wg, 0.0) : std::max(-wg, 0.0));
+            const double diff_g = eg * gas_diffusion[sb];
+            double conv_s = es * solids_convection[sb] * (side == 0 ? std::max(ws, 0.0) : std::max(-ws, 0.0));
             double mu_s = 0.0;
             if (b == a) {
               // the normal stress d/dx_a(2 mu dv_a/dx_a): the deformation and its transpose (the
@@ -517,7 +528,7 @@ struct TwoFluidSolver::Impl {
             } else {
               mu_s = exists ? 0.5 * (mu_face[fi] + mu_face[nb]) : mu_face[fi];
             }
-            const double diff_s = mu_s * V / (hb * hb);
+            const double diff_s = mu_s * diffusion[sb];
             if (exists) {
               Ag += conv_g + diff_g;
               Rg += (conv_g + diff_g) * ug[nb];
@@ -537,7 +548,7 @@ struct TwoFluidSolver::Impl {
           // explicit parts of the solids stress: d/dx_b(mu dv_b/dx_a) for b != a + d/dx_a((lambda - 2/3 mu) div v)
           const double ql = (bulk_visc[cl] - 2.0 / 3.0 * shear_visc[cl]) * div_v[cl];
           const double qr = (bulk_visc[cr] - 2.0 / 3.0 * shear_visc[cr]) * div_v[cr];
-          double explicit_stress = (qr - ql) / ha;
+          double explicit_stress = (qr - ql) * per_ha;
           for (int b : axes) {
             if (b == a) continue;
             const auto sb = static_cast<std::size_t>(b);
@@ -549,23 +560,23 @@ struct TwoFluidSolver::Impl {
               const bool has_neighbour = side == 0 ? along(f, b) > 0 : along(f, b) + 1 < count(b);
               const double mu = has_neighbour ? 0.5 * (mu_face[fi] + mu_face[side == 0 ? fi - step : fi + step]) : mu_face[fi];
               const std::size_t fr = side == 0 ? below_r : below_r + up, fl = side == 0 ? below_l : below_l + up;
-              return mu * (vb[fr] - vb[fl]) / ha;
+              return mu * (vb[fr] - vb[fl]) * per_ha;
             };
-            explicit_stress += (edge(1) - edge(0)) / h(b);
+            explicit_stress += (edge(1) - edge(0)) * per_h[sb];
           }
           Rs += V * explicit_stress;
           // solids pressure gradient (kinetic + frictional), explicit in this iterate
-          Rs -= V * (solids_pressure[cr] - solids_pressure[cl]) / ha;
+          Rs -= V * (solids_pressure[cr] - solids_pressure[cl]) * per_ha;
         }
         const double B = outlet ? 0.0 : beta[sa][fi] * V;
-        const double det = (Ag + B) * (As + B) - B * B;
+        const double per_det = 1.0 / ((Ag + B) * (As + B) - B * B);
         const double es_p = outlet ? 0.0 : es;
-        uhat[sa][fi] = ((As + B) * Rg + B * Rs) / det;
-        vhat[sa][fi] = (B * Rg + (Ag + B) * Rs) / det;
-        dg[sa][fi] = V * ((As + B) * eg + B * es_p) / det;
-        ds[sa][fi] = V * (B * eg + (Ag + B) * es_p) / det;
-        cg[sa][fi] = V * B / det;
-        cs[sa][fi] = outlet ? 0.0 : V * (Ag + B) / det;
+        uhat[sa][fi] = ((As + B) * Rg + B * Rs) * per_det;
+        vhat[sa][fi] = (B * Rg + (Ag + B) * Rs) * per_det;
+        dg[sa][fi] = V * ((As + B) * eg + B * es_p) * per_det;
+        ds[sa][fi] = V * (B * eg + (Ag + B) * es_p) * per_det;
+        cg[sa][fi] = V * B * per_det;
+        cs[sa][fi] = outlet ? 0.0 : V * (Ag + B) * per_det;
       });
     }
   }
