@@ -865,11 +865,19 @@ struct TwoFluidSolver::Impl {
     temperature_matrix.clear();
     std::vector<double>& rhs = band_rhs;
     const double V = volume, rho_s = mat.particle_density;
+    // the factors of the coefficients that are the same in every cell
+    const double inertia = 1.5 * rho_s * V / step_dt;
+    std::array<double, 3> convection{}, conduction{};
+    for (int a : axes) {
+      const double ha = h(a);
+      convection[static_cast<std::size_t>(a)] = 1.5 * rho_s * V / ha;
+      conduction[static_cast<std::size_t>(a)] = V / (ha * ha);
+    }
     parallel_cells([&](const Index3& c, std::size_t p) {  // each cell writes its own row
       const double es = std::max(st.solids_fraction[p], 0.0);
       const double es_in = std::max(es, tiny_solids);
       const double theta = std::max(old.granular_temperature[p], tmin);
-      const double a0 = 1.5 * rho_s * es_in * V / step_dt;
+      const double a0 = es_in * inertia;
       double diag = a0;
       double b = a0 * old.granular_temperature[p];
       const auto d = strain_rate(st, c, p);
@@ -890,10 +898,9 @@ struct TwoFluidSolver::Impl {
       for (int a : axes) {
         const auto sa = static_cast<std::size_t>(a);
         const double ha = h(a);
+        const std::size_t low_face = face(a, c);
         for (int side = 0; side < 2; ++side) {
-          const Index3 fidx = side == 0 ? c : c + fluid::unit_index(a);
-          const Index3 nb = side == 0 ? c - fluid::unit_index(a) : c + fluid::unit_index(a);
-          if (!inside(nb)) {
+          if (side == 0 ? along(c, a) == 0 : along(c, a) + 1 == count(a)) {  // no neighbour cell on this side
             // adiabatic walls, or Johnson-Jackson's wall flux q = k |u_slip|^2 - c Theta^1.5 into the
             // cell through the wall area V/h: slip work explicit, wall dissipation implicit
             // (c sqrt(Theta^n) Theta)
@@ -917,12 +924,13 @@ struct TwoFluidSolver::Impl {
             }
             continue;
           }
-          const double v = st.solids_velocity[sa][face(a, fidx)];
-          const double conv = 1.5 * rho_s * es * V / ha * (side == 0 ? std::max(v, 0.0) : std::max(-v, 0.0));
-          const double kap = 0.5 * (conductivity[p] + conductivity[cell(nb)]);
-          const double cond = kap * V / (ha * ha);
+          const double v = st.solids_velocity[sa][side == 0 ? low_face : low_face + face_stride[sa][sa]];
+          const std::size_t nb = side == 0 ? p - cell_stride[sa] : p + cell_stride[sa];
+          const double conv = es * convection[sa] * (side == 0 ? std::max(v, 0.0) : std::max(-v, 0.0));
+          const double kap = 0.5 * (conductivity[p] + conductivity[nb]);
+          const double cond = kap * conduction[sa];
           diag += conv + cond;
-          temperature_matrix.add(p, cell(nb), -(conv + cond));
+          temperature_matrix.add(p, nb, -(conv + cond));
         }
       }
       temperature_matrix.add(p, p, diag);
