@@ -1,6 +1,7 @@
 #include "tfm/banded.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace bedmix::tfm {
@@ -19,19 +20,26 @@ bool BandedMatrix::factorize() {
   // column j is i w + (j + b - i), so row k's columns k .. k+b and row i's same columns are both
   // contiguous. The update runs over columns k+1 .. k+upper: beyond k+b (or the last column) the
   // pivot row holds zeros, which change nothing (row i's slots reach column i + upper >= k+upper).
-  for (std::size_t k = 0; k < n_; ++k) {
-    const double* pivot_row = &band_[k * w_ + b_ + 1];  // (k, k+1), (k, k+2), ...
+  const std::size_t n = n_, b = b_, w = w_, upper = upper_;  // locals: the stores below cannot change them
+  double* band = band_.data();
+  for (std::size_t k = 0; k < n; ++k) {
+    const double* pivot_row = band + k * w + b + 1;  // (k, k+1), (k, k+2), ...
     const double pivot = pivot_row[-1];
     if (!(std::abs(pivot) > 0.0) || !std::isfinite(pivot)) return false;
-    const std::size_t last = std::min(n_ - 1, k + b_);
+    const std::size_t last = std::min(n - 1, k + b);
     const double inv = 1.0 / pivot;
     for (std::size_t i = k + 1; i <= last; ++i) {
-      double* row = &band_[i * w_ + (k + b_ - i)];  // (i, k), (i, k+1), ...
+      double* row = band + i * w + (k + b - i);  // (i, k), (i, k+1), ...
       const double l = row[0] * inv;
       row[0] = l;
       if (l == 0.0) continue;
-      for (std::size_t block = 0; block < upper_; block += 8)
-        for (std::size_t c = block; c < block + 8; ++c) row[1 + c] -= l * pivot_row[c];
+      for (std::size_t block = 0; block < upper; block += 8) {
+        // all loads before the stores: the rows share one array, and this order lets the
+        // compiler use vector loads and stores without proving that they do not overlap
+        std::array<double, 8> updated;
+        for (std::size_t u = 0; u < 8; ++u) updated[u] = row[1 + block + u] - l * pivot_row[block + u];
+        std::copy(updated.begin(), updated.end(), row + 1 + block);
+      }
     }
   }
   return true;
