@@ -25,7 +25,21 @@ using fluid::operator-;
 
 constexpr double tiny_solids = 1.0e-6;  // inertia floor of the solids momentum (trace solids still have mass)
 
-bool finite(double v) { return std::isfinite(v); }
+// std::isfinite in a form the compiler vectorises (false for a NaN and for +-infinity)
+bool finite(double v) { return std::abs(v) <= std::numeric_limits<double>::max(); }
+
+// The first index i < count where ok(i) is false, or count: one branch-free pass first (it
+// vectorises), the search only when something failed, so that checking every field after every
+// stage of a step costs little.
+template <class Ok>
+std::size_t first_failure(std::size_t count, Ok&& ok) {
+  bool all = true;
+  for (std::size_t i = 0; i < count; ++i) all &= ok(i);
+  if (all) return count;
+  std::size_t i = 0;
+  while (ok(i)) ++i;
+  return i;
+}
 
 // A step that has to be repeated with a smaller dt: what failed, where.
 struct StepFailure {
@@ -948,27 +962,29 @@ struct TwoFluidSolver::Impl {
 
   void check_finite(const TwoFluidState& st) const {
     auto check_cells = [&](const std::vector<double>& v, const char* what) {
-      for (std::size_t i = 0; i < v.size(); ++i)
-        if (!finite(v[i])) {
-          const int ii = static_cast<int>(i % static_cast<std::size_t>(n[0]));
-          const int jj = static_cast<int>((i / static_cast<std::size_t>(n[0])) % static_cast<std::size_t>(n[1]));
-          const int kk = static_cast<int>(i / (static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1])));
-          throw StepFailure{what, cell_name({ii, jj, kk}), v[i]};
-        }
+      const std::size_t i = first_failure(v.size(), [&](std::size_t c) { return finite(v[c]); });
+      if (i == v.size()) return;
+      const int ii = static_cast<int>(i % static_cast<std::size_t>(n[0]));
+      const int jj = static_cast<int>((i / static_cast<std::size_t>(n[0])) % static_cast<std::size_t>(n[1]));
+      const int kk = static_cast<int>(i / (static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1])));
+      throw StepFailure{what, cell_name({ii, jj, kk}), v[i]};
     };
     check_cells(st.solids_fraction, "solids fraction");
     check_cells(st.pressure, "gas pressure");
     check_cells(st.granular_temperature, "granular temperature");
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      for (std::size_t i = 0; i < nface[sa]; ++i) {
-        const double ug = st.gas_velocity[sa][i], vs = st.solids_velocity[sa][i];
-        const bool gas_bad = !finite(ug) || std::abs(ug) > 1000.0;
-        if (gas_bad || !finite(vs) || std::abs(vs) > 100.0)
-          throw StepFailure{fmt::format("{} velocity component {} {}", gas_bad ? "gas" : "solids", "xyz"[a],
-                                        finite(gas_bad ? ug : vs) ? "beyond physical bounds (1000 m/s gas, 100 m/s solids)" : "not finite"),
-                            face_name(a, i), gas_bad ? ug : vs};
-      }
+      const auto& gas = st.gas_velocity[sa];
+      const auto& solids = st.solids_velocity[sa];
+      // not finite or beyond physical bounds (a NaN fails both comparisons)
+      const std::size_t i =
+          first_failure(nface[sa], [&](std::size_t f) { return (std::abs(gas[f]) <= 1000.0) & (std::abs(solids[f]) <= 100.0); });
+      if (i == nface[sa]) continue;
+      const double ug = gas[i], vs = solids[i];
+      const bool gas_bad = !(std::abs(ug) <= 1000.0);
+      throw StepFailure{fmt::format("{} velocity component {} {}", gas_bad ? "gas" : "solids", "xyz"[a],
+                                    finite(gas_bad ? ug : vs) ? "beyond physical bounds (1000 m/s gas, 100 m/s solids)" : "not finite"),
+                        face_name(a, i), gas_bad ? ug : vs};
     }
   }
 
@@ -993,17 +1009,19 @@ struct TwoFluidSolver::Impl {
       update_closures(st);
       update_drag(st);
       momentum(old, st);
-      for (int a : axes)
-        for (std::size_t i = 0; i < nface[static_cast<std::size_t>(a)]; ++i) {
-          const auto sa = static_cast<std::size_t>(a);
-          if (!finite(uhat[sa][i] + vhat[sa][i] + dg[sa][i] + ds[sa][i] + cs[sa][i] + beta[sa][i] + face_mu[sa][i]))
-            throw StepFailure{fmt::format("momentum coefficients {} {} {} {} {} {} {}", uhat[sa][i], vhat[sa][i], dg[sa][i], ds[sa][i], cs[sa][i], beta[sa][i], face_mu[sa][i]), face_name(a, i), 0.0};
-        }
+      for (int a : axes) {
+        const auto sa = static_cast<std::size_t>(a);
+        const std::size_t i = first_failure(nface[sa], [&](std::size_t f) {
+          return finite(uhat[sa][f] + vhat[sa][f] + dg[sa][f] + ds[sa][f] + cs[sa][f] + beta[sa][f] + face_mu[sa][f]);
+        });
+        if (i < nface[sa])
+          throw StepFailure{fmt::format("momentum coefficients {} {} {} {} {} {} {}", uhat[sa][i], vhat[sa][i], dg[sa][i], ds[sa][i], cs[sa][i], beta[sa][i], face_mu[sa][i]), face_name(a, i), 0.0};
+      }
       solve_pressure(st);
       check_finite(st);
-      for (std::size_t i = 0; i < ncell; ++i)
-        if (!finite(pressure_slope[i]) || !finite(solids_pressure[i]))
-          throw StepFailure{"solids pressure or its slope", fmt::format("cell index {}", i), pressure_slope[i]};
+      if (const std::size_t i = first_failure(ncell, [&](std::size_t c) { return finite(pressure_slope[c]) & finite(solids_pressure[c]); });
+          i < ncell)
+        throw StepFailure{"solids pressure or its slope", fmt::format("cell index {}", i), pressure_slope[i]};
       double m = 0.0;
       change = solve_solids_fraction(old, st, m);
       moved += m;
