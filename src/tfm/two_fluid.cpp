@@ -368,13 +368,10 @@ struct TwoFluidSolver::Impl {
     });
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      faces_of(a, [&](const Index3& f, std::size_t fi) {
-        const Index3 l = f - fluid::unit_index(a);
-        double mu = 0.0;
-        if (inside(l) && inside(f)) mu = 0.5 * (shear_visc[cell(l)] + shear_visc[cell(f)]);
-        else if (inside(f)) mu = shear_visc[cell(f)];
-        else if (inside(l)) mu = shear_visc[cell(l)];
-        face_mu[sa][fi] = mu;
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
+        const bool hl = along(f, a) > 0, hr = along(f, a) < count(a);  // the cells l = f - e_a and f inside
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
+        face_mu[sa][fi] = hl && hr ? 0.5 * (shear_visc[l] + shear_visc[r]) : hr ? shear_visc[r] : shear_visc[l];
       });
     }
   }
@@ -778,12 +775,11 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double ha = h(a);
-      faces_of(a, [&](const Index3& f, std::size_t fi) {
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;
-        const Index3 l = f - fluid::unit_index(a);
-        const double change = ((st.solids_fraction[cell(f)] - st.solids_fraction[cell(l)]) -
-                               (previous[cell(f)] - previous[cell(l)])) / ha;
-        const double slope = 0.5 * (pressure_slope[cell(l)] + pressure_slope[cell(f)]);
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
+        const double change = ((st.solids_fraction[r] - st.solids_fraction[l]) - (previous[r] - previous[l])) / ha;
+        const double slope = 0.5 * (pressure_slope[l] + pressure_slope[r]);
         st.solids_velocity[sa][fi] -= cs[sa][fi] * slope * change;
         st.gas_velocity[sa][fi] -= cg[sa][fi] * slope * change;
       });
@@ -846,10 +842,10 @@ struct TwoFluidSolver::Impl {
         face_flux[sa][fi] = flux;
       });
       faces_of(a, [&](const Index3& f, std::size_t fi) {
-        const Index3 l = f - fluid::unit_index(a);
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
         const double flux = face_flux[sa][fi];
-        if (inside(l)) div[cell(l)] += flux;
-        if (inside(f)) div[cell(f)] -= flux;
+        if (along(f, a) > 0) div[l] += flux;
+        if (along(f, a) < count(a)) div[r] -= flux;
       });
     }
     double worst = 0.0;
