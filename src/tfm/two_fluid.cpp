@@ -633,13 +633,13 @@ struct TwoFluidSolver::Impl {
     // the face coefficients in parallel (each face its own), then added to the cells in order
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      const double A = area(a), ha = h(a);
+      const double A = area(a), A_per_h = area(a) / h(a), A_per_half_h = area(a) / (0.5 * h(a));
       parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f) && !outlet_face(a, f)) return;
         const auto [es_g, es_s] = face_fractions(st.solids_fraction, a, f, st.gas_velocity[sa][fi], st.solids_velocity[sa][fi]);
         face_flux[sa][fi] = A * ((1.0 - es_g) * uhat[sa][fi] + es_s * vhat[sa][fi]);
-        face_k[sa][fi] = outlet_face(a, f) ? A * ((1.0 - es_g) * dg[sa][fi]) / (0.5 * ha)
-                                           : A * ((1.0 - es_g) * dg[sa][fi] + es_s * ds[sa][fi]) / ha;
+        face_k[sa][fi] = outlet_face(a, f) ? A_per_half_h * ((1.0 - es_g) * dg[sa][fi])
+                                           : A_per_h * ((1.0 - es_g) * dg[sa][fi] + es_s * ds[sa][fi]);
       });
     }
     for (int a : axes) {
@@ -674,8 +674,8 @@ struct TwoFluidSolver::Impl {
     // corrected velocities
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      const double ha = h(a);
-      faces_of(a, [&](const Index3& f, std::size_t fi) {
+      const double per_h = 1.0 / h(a), per_half_h = 1.0 / (0.5 * h(a));
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (inlet_face(a, f)) {
           const double es = st.solids_fraction[cell(f)];
           st.gas_velocity[sa][fi] = U / std::max(1.0 - es, 1.0e-3);
@@ -686,9 +686,8 @@ struct TwoFluidSolver::Impl {
           st.gas_velocity[sa][fi] = st.solids_velocity[sa][fi] = 0.0;
           return;
         }
-        const Index3 l = f - fluid::unit_index(a);
-        const double grad = outlet_face(a, f) ? (0.0 - st.pressure[cell(l)]) / (0.5 * ha)
-                                              : (st.pressure[cell(f)] - st.pressure[cell(l)]) / ha;
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
+        const double grad = outlet_face(a, f) ? (0.0 - st.pressure[l]) * per_half_h : (st.pressure[r] - st.pressure[l]) * per_h;
         st.gas_velocity[sa][fi] = uhat[sa][fi] - dg[sa][fi] * grad;
         st.solids_velocity[sa][fi] = outlet_face(a, f) ? 0.0 : vhat[sa][fi] - ds[sa][fi] * grad;
       });
@@ -702,9 +701,10 @@ struct TwoFluidSolver::Impl {
     const double V = volume;
     double* values = amat.valuePtr();
     std::fill(values, values + amat.nonZeros(), 0.0);
+    const double inertia = V / step_dt;
     for (std::size_t i = 0; i < ncell; ++i) {
-      values[diag_slot[i]] += V / step_dt;
-      rhs[static_cast<Eigen::Index>(i)] = V / step_dt * old.solids_fraction[i];
+      values[diag_slot[i]] += inertia;
+      rhs[static_cast<Eigen::Index>(i)] = inertia * old.solids_fraction[i];
     }
     const std::vector<double> previous = st.solids_fraction;
     for (int a : axes) {
@@ -719,7 +719,7 @@ struct TwoFluidSolver::Impl {
     }
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      const double A = area(a), ha = h(a);
+      const double A = area(a), A_per_h = area(a) / h(a);
       faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;  // no solids cross any boundary
         const std::size_t r = cell(f), l = r - cell_stride[sa];
@@ -738,7 +738,7 @@ struct TwoFluidSolver::Impl {
         rhs[pr] += tvd_flux;
         const double es_f = 0.5 * (previous[l] + previous[r]);
         const double slope = 0.5 * (pressure_slope[l] + pressure_slope[r]);
-        const double D = A * es_f * cs[sa][fi] * slope / ha;
+        const double D = A_per_h * es_f * cs[sa][fi] * slope;
         {
           values[slot[0]] += D;
           values[slot[1]] += D;
