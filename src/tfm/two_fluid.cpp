@@ -269,15 +269,23 @@ struct TwoFluidSolver::Impl {
   template <class F>
   void parallel_cells(F&& f) const { parallel_block(n, f); }
 
+  // The same loops on the calling thread, for bodies that are too short to pay for a parallel
+  // region or that add into shared cells.
   template <class F>
-  void faces_of(int a, F&& f) const {
-    auto m = n;
-    m[static_cast<std::size_t>(a)] += 1;
+  void block_of(const Index3& m, F&& f) const {
     std::size_t index = 0;
     for (int k = 0; k < m[2]; ++k)
       for (int j = 0; j < m[1]; ++j)
         for (int i = 0; i < m[0]; ++i, ++index) f(Index3{i, j, k}, index);
   }
+  template <class F>
+  void faces_of(int a, F&& f) const {
+    auto m = n;
+    m[static_cast<std::size_t>(a)] += 1;
+    block_of(m, f);
+  }
+  template <class F>
+  void cells_of(F&& f) const { block_of(n, f); }
   // A face whose velocity is fixed by a wall, the distributor or (for the solids) the top.
   bool boundary_face(int a, const Index3& f) const { return along(f, a) == 0 || along(f, a) == count(a); }
   bool outlet_face(int a, const Index3& f) const { return a == 2 && along(f, a) == count(a); }
@@ -298,7 +306,7 @@ struct TwoFluidSolver::Impl {
       out.resize(ncell);
       const auto& v = st.solids_velocity[sa];
       const std::size_t up = face_stride[sa][sa];
-      parallel_cells([&](const Index3& c, std::size_t p) {
+      cells_of([&](const Index3& c, std::size_t p) {
         const std::size_t lo = face(a, c);
         out[p] = 0.5 * (v[lo] + v[lo + up]);
       });
@@ -368,7 +376,7 @@ struct TwoFluidSolver::Impl {
     });
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         const bool hl = along(f, a) > 0, hr = along(f, a) < count(a);  // the cells l = f - e_a and f inside
         const std::size_t r = cell(f), l = r - cell_stride[sa];
         face_mu[sa][fi] = hl && hr ? 0.5 * (shear_visc[l] + shear_visc[r]) : hr ? shear_visc[r] : shear_visc[l];
@@ -425,7 +433,7 @@ struct TwoFluidSolver::Impl {
                                             : 0.0;
       });
     }
-    parallel_cells([&](const Index3& c, std::size_t p) {
+    cells_of([&](const Index3& c, std::size_t p) {
       double sum = 0.0;
       for (int a : axes) {
         const auto sa = static_cast<std::size_t>(a);
@@ -675,7 +683,7 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double per_h = 1.0 / h(a), per_half_h = 1.0 / (0.5 * h(a));
-      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (inlet_face(a, f)) {
           const double es = st.solids_fraction[cell(f)];
           st.gas_velocity[sa][fi] = U / std::max(1.0 - es, 1.0e-3);
@@ -775,7 +783,7 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double ha = h(a);
-      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;
         const std::size_t r = cell(f), l = r - cell_stride[sa];
         const double change = ((st.solids_fraction[r] - st.solids_fraction[l]) - (previous[r] - previous[l])) / ha;
