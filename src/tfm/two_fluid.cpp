@@ -25,7 +25,21 @@ using fluid::operator-;
 
 constexpr double tiny_solids = 1.0e-6;  // inertia floor of the solids momentum (trace solids still have mass)
 
-bool finite(double v) { return std::isfinite(v); }
+// std::isfinite in a form the compiler vectorises (false for a NaN and for +-infinity)
+bool finite(double v) { return std::abs(v) <= std::numeric_limits<double>::max(); }
+
+// The first index i < count where ok(i) is false, or count: one branch-free pass first (it
+// vectorises), the search only when something failed, so that checking every field after every
+// stage of a step costs little.
+template <class Ok>
+std::size_t first_failure(std::size_t count, Ok&& ok) {
+  bool all = true;
+  for (std::size_t i = 0; i < count; ++i) all &= ok(i);
+  if (all) return count;
+  std::size_t i = 0;
+  while (ok(i)) ++i;
+  return i;
+}
 
 // A step that has to be repeated with a smaller dt: what failed, where.
 struct StepFailure {
@@ -109,6 +123,10 @@ struct TwoFluidSolver::Impl {
   std::vector<int> axes;  // active axes
   std::size_t ncell = 0;
   std::array<std::size_t, 3> nface{};
+  // face_stride[a][b]: the index distance of neighbouring faces normal to a along axis b;
+  // cell_stride[b]: the same for cells
+  std::array<std::array<std::size_t, 3>, 3> face_stride{};
+  std::array<std::size_t, 3> cell_stride{};
   double volume = 0.0;
   double dt = 0.0;       // the step the next attempt uses
   double step_dt = 0.0;  // the step of the attempt in progress
@@ -145,6 +163,9 @@ struct TwoFluidSolver::Impl {
     for (int a = 0; a < 3; ++a)
       if (grid.is_active(a)) axes.push_back(a);
     ncell = grid.cell_count();
+    const auto nx = static_cast<std::size_t>(n[0]), ny = static_cast<std::size_t>(n[1]);
+    cell_stride = {1, nx, nx * ny};
+    for (std::size_t a = 0; a < 3; ++a) face_stride[a] = {1, nx + (a == 0), (nx + (a == 0)) * (ny + (a == 1))};
     for (int a : axes) {
       auto m = n;
       m[static_cast<std::size_t>(a)] += 1;
@@ -178,7 +199,7 @@ struct TwoFluidSolver::Impl {
     std::vector<Eigen::Triplet<double>> t;
     for (Eigen::Index i = 0; i < N; ++i) t.emplace_back(i, i, 1.0);
     for (int a : axes)
-      faces_of(a, [&](const Index3& f) {
+      faces_of(a, [&](const Index3& f, std::size_t) {
         if (boundary_face(a, f)) return;
         const auto pl = static_cast<Eigen::Index>(cell(f - fluid::unit_index(a))), pr = static_cast<Eigen::Index>(cell(f));
         t.emplace_back(pl, pr, 1.0);
@@ -197,10 +218,10 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       face_slot[sa].assign(nface[sa], {0, 0, 0, 0});
-      faces_of(a, [&](const Index3& f) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;
         const auto pl = static_cast<Eigen::Index>(cell(f - fluid::unit_index(a))), pr = static_cast<Eigen::Index>(cell(f));
-        face_slot[sa][face(a, f)] = {slot(pl, pl), slot(pr, pr), slot(pl, pr), slot(pr, pl)};
+        face_slot[sa][fi] = {slot(pl, pl), slot(pr, pr), slot(pl, pr), slot(pr, pl)};
       });
     }
   }
@@ -227,31 +248,44 @@ struct TwoFluidSolver::Impl {
   // The loops below over faces or cells whose bodies write only their own element run on
   // settings.threads OpenMP threads (static schedule; each element's arithmetic is the same
   // whatever the thread count, so the results do not depend on it). Bodies must not throw.
+  // They call f(Index3, flat index of the face or cell), x fastest; the threads share out the rows
+  // of x, so that no element needs a division to find its Index3.
+  template <class F>
+  void parallel_block(const Index3& m, F&& f) const {
+    const long total = static_cast<long>(m[0]) * m[1] * m[2];
+#pragma omp parallel for collapse(2) schedule(static) num_threads(s.threads) if (s.threads > 1 && total >= 1024)
+    for (int k = 0; k < m[2]; ++k)
+      for (int j = 0; j < m[1]; ++j) {
+        std::size_t index = static_cast<std::size_t>(m[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(m[1]) * static_cast<std::size_t>(k));
+        for (int i = 0; i < m[0]; ++i, ++index) f(Index3{i, j, k}, index);
+      }
+  }
   template <class F>
   void parallel_faces_of(int a, F&& f) const {
     auto m = n;
     m[static_cast<std::size_t>(a)] += 1;
-    const long mx = m[0], my = m[1], total = mx * my * m[2];
-#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && total >= 1024)
-    for (long idx = 0; idx < total; ++idx)
-      f(Index3{static_cast<int>(idx % mx), static_cast<int>((idx / mx) % my), static_cast<int>(idx / (mx * my))});
+    parallel_block(m, f);
   }
   template <class F>
-  void parallel_cells(F&& f) const {
-    const long mx = n[0], my = n[1], total = mx * my * n[2];
-#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && total >= 1024)
-    for (long idx = 0; idx < total; ++idx)
-      f(Index3{static_cast<int>(idx % mx), static_cast<int>((idx / mx) % my), static_cast<int>(idx / (mx * my))});
-  }
+  void parallel_cells(F&& f) const { parallel_block(n, f); }
 
+  // The same loops on the calling thread, for bodies that are too short to pay for a parallel
+  // region or that add into shared cells.
+  template <class F>
+  void block_of(const Index3& m, F&& f) const {
+    std::size_t index = 0;
+    for (int k = 0; k < m[2]; ++k)
+      for (int j = 0; j < m[1]; ++j)
+        for (int i = 0; i < m[0]; ++i, ++index) f(Index3{i, j, k}, index);
+  }
   template <class F>
   void faces_of(int a, F&& f) const {
     auto m = n;
     m[static_cast<std::size_t>(a)] += 1;
-    for (int k = 0; k < m[2]; ++k)
-      for (int j = 0; j < m[1]; ++j)
-        for (int i = 0; i < m[0]; ++i) f(Index3{i, j, k});
+    block_of(m, f);
   }
+  template <class F>
+  void cells_of(F&& f) const { block_of(n, f); }
   // A face whose velocity is fixed by a wall, the distributor or (for the solids) the top.
   bool boundary_face(int a, const Index3& f) const { return along(f, a) == 0 || along(f, a) == count(a); }
   bool outlet_face(int a, const Index3& f) const { return a == 2 && along(f, a) == count(a); }
@@ -271,30 +305,37 @@ struct TwoFluidSolver::Impl {
       auto& out = centre_velocity[sa];
       out.resize(ncell);
       const auto& v = st.solids_velocity[sa];
-      fluid::for_each_cell(grid, [&](const Index3& p) { out[cell(p)] = 0.5 * (v[face(a, p)] + v[face(a, p + fluid::unit_index(a))]); });
+      const std::size_t up = face_stride[sa][sa];
+      cells_of([&](const Index3& c, std::size_t p) {
+        const std::size_t lo = face(a, c);
+        out[p] = 0.5 * (v[lo] + v[lo + up]);
+      });
     }
   }
 
-  closures::StrainRate strain_rate(const TwoFluidState& st, const Index3& c) const {
+  // at cell c (flat index p)
+  closures::StrainRate strain_rate(const TwoFluidState& st, const Index3& c, std::size_t p) const {
     // Normal rates from the faces of the cell, shear rates from cell-centred velocities (central
     // differences inside, one-sided next to the boundary).
     std::array<std::array<double, 3>, 3> grad{};  // grad[a][b] = d v_a / d x_b
-    // cell-centred velocities of `st` (update_centres(st) first)
-    auto centre_v = [&](int a, const Index3& p) { return centre_velocity[static_cast<std::size_t>(a)][cell(p)]; };
     for (int a : axes) {
+      const auto sa = static_cast<std::size_t>(a);
+      const auto& centre = centre_velocity[sa];  // of `st` (update_centres(st) first)
       for (int b : axes) {
+        const auto sb = static_cast<std::size_t>(b);
         if (a == b) {
-          const auto& v = st.solids_velocity[static_cast<std::size_t>(a)];
-          grad[a][b] = (v[face(a, c + fluid::unit_index(a))] - v[face(a, c)]) / h(a);
+          const auto& v = st.solids_velocity[sa];
+          const std::size_t lo = face(a, c);
+          grad[sa][sb] = (v[lo + face_stride[sa][sa]] - v[lo]) / h(a);
         } else {
-          const Index3 lo = c - fluid::unit_index(b), hi = c + fluid::unit_index(b);
-          const bool has_lo = inside(lo), has_hi = inside(hi);
+          const std::size_t step = cell_stride[sb];
+          const bool has_lo = along(c, b) > 0, has_hi = along(c, b) + 1 < count(b);
           if (has_lo && has_hi)
-            grad[a][b] = (centre_v(a, hi) - centre_v(a, lo)) / (2.0 * h(b));
+            grad[sa][sb] = (centre[p + step] - centre[p - step]) / (2.0 * h(b));
           else if (has_hi)
-            grad[a][b] = (centre_v(a, hi) - centre_v(a, c)) / h(b);
+            grad[sa][sb] = (centre[p + step] - centre[p]) / h(b);
           else if (has_lo)
-            grad[a][b] = (centre_v(a, c) - centre_v(a, lo)) / h(b);
+            grad[sa][sb] = (centre[p] - centre[p - step]) / h(b);
         }
       }
     }
@@ -311,13 +352,12 @@ struct TwoFluidSolver::Impl {
   void update_closures(const TwoFluidState& st) {
     const auto& mat = s.solids;
     update_centres(st);
-    parallel_cells([&](const Index3& c) {
-      const std::size_t p = cell(c);
+    parallel_cells([&](const Index3& c, std::size_t p) {
       const double es = std::max(st.solids_fraction[p], 0.0);
       const double theta = st.granular_temperature[p];
       const auto k = closures::evaluate(s.kinetic_theory, mat, es, theta);
       const double pf = s.frictional_pressure(s.frictional, es, mat.max_packing);
-      const auto d = strain_rate(st, c);
+      const auto d = strain_rate(st, c, p);
       const double mu_f = pf > 0.0 ? closures::schaeffer_frictional_viscosity(
                                          pf, s.frictional.friction_angle, closures::deviatoric_strain_rate_invariant(d))
                                    : 0.0;
@@ -336,34 +376,36 @@ struct TwoFluidSolver::Impl {
     });
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      faces_of(a, [&](const Index3& f) {
-        const Index3 l = f - fluid::unit_index(a);
-        double mu = 0.0;
-        if (inside(l) && inside(f)) mu = 0.5 * (shear_visc[cell(l)] + shear_visc[cell(f)]);
-        else if (inside(f)) mu = shear_visc[cell(f)];
-        else if (inside(l)) mu = shear_visc[cell(l)];
-        face_mu[sa][face(a, f)] = mu;
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
+        const bool hl = along(f, a) > 0, hr = along(f, a) < count(a);  // the cells l = f - e_a and f inside
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
+        face_mu[sa][fi] = hl && hr ? 0.5 * (shear_visc[l] + shear_visc[r]) : hr ? shear_visc[r] : shear_visc[l];
       });
     }
   }
 
   double face_solids_fraction(const TwoFluidState& st, int a, const Index3& f) const {
-    const Index3 l = f - fluid::unit_index(a);
-    const bool hl = inside(l), hr = inside(f);
-    if (hl && hr) return 0.5 * (st.solids_fraction[cell(l)] + st.solids_fraction[cell(f)]);
-    return hl ? st.solids_fraction[cell(l)] : st.solids_fraction[cell(f)];
+    const bool hl = along(f, a) > 0, hr = along(f, a) < count(a);  // the cells l = f - e_a and f inside
+    const std::size_t r = cell(f), l = r - cell_stride[static_cast<std::size_t>(a)];
+    if (hl && hr) return 0.5 * (st.solids_fraction[l] + st.solids_fraction[r]);
+    return hl ? st.solids_fraction[l] : st.solids_fraction[r];
   }
 
   // Component b of a velocity field averaged to face f normal to a (b != a): the four b-faces of
   // the two cells that share f.
   double transverse(const std::array<std::vector<double>, 3>& vel, int a, int b, const Index3& f) const {
-    const Index3 l = f - fluid::unit_index(a);
-    const auto& v = vel[static_cast<std::size_t>(b)];
+    const auto sa = static_cast<std::size_t>(a), sb = static_cast<std::size_t>(b);
+    const auto& v = vel[sb];
+    // the b-faces below (lo) and above (lo + up) the cells l = f - e_a and f
+    const std::size_t lo_f = face(b, f), lo_l = lo_f - face_stride[sb][sa], up = face_stride[sb][sb];
     double sum = 0.0;
     int used = 0;
-    for (const Index3& c : {l, f}) {
-      if (!inside(c)) continue;
-      sum += v[face(b, c)] + v[face(b, c + fluid::unit_index(b))];
+    if (along(f, a) > 0) {
+      sum += v[lo_l] + v[lo_l + up];
+      used += 2;
+    }
+    if (along(f, a) < count(a)) {
+      sum += v[lo_f] + v[lo_f + up];
       used += 2;
     }
     return used > 0 ? sum / used : 0.0;
@@ -373,9 +415,8 @@ struct TwoFluidSolver::Impl {
   void update_drag(const TwoFluidState& st) {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      parallel_faces_of(a, [&](const Index3& f) {
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         const double es = std::clamp(face_solids_fraction(st, a, f), 0.0, s.solids.max_packing);
-        const std::size_t fi = face(a, f);
         double slip2 = 0.0;
         for (int b : axes) {
           const auto sb = static_cast<std::size_t>(b);
@@ -392,13 +433,15 @@ struct TwoFluidSolver::Impl {
                                             : 0.0;
       });
     }
-    fluid::for_each_cell(grid, [&](const Index3& c) {
+    cells_of([&](const Index3& c, std::size_t p) {
       double sum = 0.0;
       for (int a : axes) {
-        const auto& b = beta[static_cast<std::size_t>(a)];
-        sum += 0.5 * (b[face(a, c)] + b[face(a, c + fluid::unit_index(a))]);
+        const auto sa = static_cast<std::size_t>(a);
+        const auto& b = beta[sa];
+        const std::size_t lo = face(a, c);
+        sum += 0.5 * (b[lo] + b[lo + face_stride[sa][sa]]);
       }
-      beta_cell[cell(c)] = sum / static_cast<double>(axes.size());
+      beta_cell[p] = sum / static_cast<double>(axes.size());
     });
   }
 
@@ -441,25 +484,40 @@ struct TwoFluidSolver::Impl {
   void momentum(const TwoFluidState& old, const TwoFluidState& st) {
     const double rho_g = s.gas_density, rho_s = s.solids.particle_density, mu_g = s.gas_viscosity;
     const double V = volume;
+    // the factors of the coefficients that are the same on every face (divisions out of the face loop)
+    const double gas_inertia = rho_g * V / step_dt, solids_inertia = rho_s * V / step_dt;
+    std::array<double, 3> per_h{}, gas_convection{}, solids_convection{}, gas_diffusion{}, diffusion{};
+    for (int b : axes) {
+      const auto sb = static_cast<std::size_t>(b);
+      const double hb = h(b);
+      per_h[sb] = 1.0 / hb;
+      gas_convection[sb] = rho_g * V / hb;
+      solids_convection[sb] = rho_s * V / hb;
+      diffusion[sb] = V / (hb * hb);
+      gas_diffusion[sb] = mu_g * diffusion[sb];
+    }
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      const double ha = h(a);
+      const double per_ha = per_h[sa];
       const double g_a = s.gravity[a];
-      parallel_faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      const auto& ug = st.gas_velocity[sa];
+      const auto& us = st.solids_velocity[sa];
+      const auto& mu_face = face_mu[sa];
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         const bool outlet = outlet_face(a, f);
         if (boundary_face(a, f) && !outlet) {
           uhat[sa][fi] = vhat[sa][fi] = dg[sa][fi] = ds[sa][fi] = cg[sa][fi] = cs[sa][fi] = 0.0;
           return;
         }
-        const Index3 l = f - fluid::unit_index(a);
-        const double es = std::clamp(face_solids_fraction(st, a, f), 0.0, 1.0);
+        // the cells on the two sides (r lies beyond the domain at the outlet and is not read there)
+        const std::size_t cr = cell(f), cl = cr - cell_stride[sa];
+        const double es = std::clamp(outlet ? st.solids_fraction[cl] : 0.5 * (st.solids_fraction[cl] + st.solids_fraction[cr]), 0.0, 1.0);
         const double eg = 1.0 - es;
         // gas: accumulation with eps_g at both levels (non-conservative form d/dt of u at eps_g^(n+1))
-        double Ag = eg * rho_g * V / step_dt;
+        double Ag = eg * gas_inertia;
         double Rg = Ag * old.gas_velocity[sa][fi];
         const double es_in = std::max(es, tiny_solids);
-        double As = es_in * rho_s * V / step_dt;
+        double As = es_in * solids_inertia;
         double Rs = As * old.solids_velocity[sa][fi];
         if (outlet) {
           As = 1.0;  // solids velocity 0: the top holds the solids
@@ -467,38 +525,35 @@ struct TwoFluidSolver::Impl {
         }
         Rg += eg * rho_g * g_a * V;
         if (!outlet) Rs += es * rho_s * g_a * V;
-        const auto& ug = st.gas_velocity[sa];
-        const auto& us = st.solids_velocity[sa];
         for (int b : axes) {
-          const double hb = h(b);
           const auto sb = static_cast<std::size_t>(b);
+          const std::size_t step = face_stride[sa][sb];
           const double wg = b == a ? ug[fi] : transverse_gas[sa][sb][fi];
           const double ws = b == a ? us[fi] : transverse_solids[sa][sb][fi];
+          const int last = b == a ? count(b) : count(b) - 1;
           for (int side = 0; side < 2; ++side) {
-            const Index3 nb = side == 0 ? f - fluid::unit_index(b) : f + fluid::unit_index(b);
-            const int pos = along(nb, b);
-            const int last = b == a ? count(b) : count(b) - 1;
+            const int pos = along(f, b) + (side == 0 ? -1 : 1);
             const bool exists = pos >= 0 && pos <= last;
+            const std::size_t nb = side == 0 ? fi - step : fi + step;  // the neighbour face, if it exists
             // convection (upwind, non-conservative) and diffusion coefficients of the neighbour
-            const double conv_g = eg * rho_g * V / hb * (side == 0 ? std::max(wg, 0.0) : std::max(-wg, 0.0));
-            const double diff_g = eg * mu_g * V / (hb * hb);
-            double conv_s = es * rho_s * V / hb * (side == 0 ? std::max(ws, 0.0) : std::max(-ws, 0.0));
+            const double conv_g = eg * gas_convection[sb] * (side == 0 ? std::max(wg, 0.0) : std::max(-wg, 0.0));
+            const double diff_g = eg * gas_diffusion[sb];
+            double conv_s = es * solids_convection[sb] * (side == 0 ? std::max(ws, 0.0) : std::max(-ws, 0.0));
             double mu_s = 0.0;
             if (b == a) {
               // the normal stress d/dx_a(2 mu dv_a/dx_a): the deformation and its transpose (the
-              // transpose loop below covers b != a only)
-              const Index3 c = side == 0 ? l : f;
-              mu_s = inside(c) ? 2.0 * shear_visc[cell(c)] : 0.0;
+              // transpose loop below covers b != a only); the cell l or r of the side
+              mu_s = side == 0 ? 2.0 * shear_visc[cl] : outlet ? 0.0 : 2.0 * shear_visc[cr];
             } else {
-              mu_s = exists ? 0.5 * (face_mu[sa][fi] + face_mu[sa][face(a, nb)]) : face_mu[sa][fi];
+              mu_s = exists ? 0.5 * (mu_face[fi] + mu_face[nb]) : mu_face[fi];
             }
-            const double diff_s = mu_s * V / (hb * hb);
+            const double diff_s = mu_s * diffusion[sb];
             if (exists) {
               Ag += conv_g + diff_g;
-              Rg += (conv_g + diff_g) * ug[face(a, nb)];
+              Rg += (conv_g + diff_g) * ug[nb];
               if (!outlet) {
                 As += conv_s + diff_s;
-                Rs += (conv_s + diff_s) * us[face(a, nb)];
+                Rs += (conv_s + diff_s) * us[nb];
               }
             } else if (b != a) {
               Ag += (conv_g + diff_g) * (1.0 - ghost_factor(b, side, true));
@@ -510,61 +565,71 @@ struct TwoFluidSolver::Impl {
         }
         if (!outlet) {
           // explicit parts of the solids stress: d/dx_b(mu dv_b/dx_a) for b != a + d/dx_a((lambda - 2/3 mu) div v)
-          const double ql = (bulk_visc[cell(l)] - 2.0 / 3.0 * shear_visc[cell(l)]) * div_v[cell(l)];
-          const double qr = (bulk_visc[cell(f)] - 2.0 / 3.0 * shear_visc[cell(f)]) * div_v[cell(f)];
-          double explicit_stress = (qr - ql) / ha;
+          const double ql = (bulk_visc[cl] - 2.0 / 3.0 * shear_visc[cl]) * div_v[cl];
+          const double qr = (bulk_visc[cr] - 2.0 / 3.0 * shear_visc[cr]) * div_v[cr];
+          double explicit_stress = (qr - ql) * per_ha;
           for (int b : axes) {
             if (b == a) continue;
-            const auto& vb = st.solids_velocity[static_cast<std::size_t>(b)];
-            const Index3 eb = fluid::unit_index(b);
+            const auto sb = static_cast<std::size_t>(b);
+            const auto& vb = st.solids_velocity[sb];
+            const std::size_t step = face_stride[sa][sb];
+            // the b-faces below the cells r = f and l = f - e_a, and the distance to those above
+            const std::size_t below_r = face(b, f), below_l = below_r - face_stride[sb][sa], up = face_stride[sb][sb];
             auto edge = [&](int side) {
-              const Index3 nb = side == 0 ? f - eb : f + eb;
-              const double mu = inside(nb) ? 0.5 * (face_mu[sa][fi] + face_mu[sa][face(a, nb)]) : face_mu[sa][fi];
-              const Index3 fr = side == 0 ? f : f + eb, fl = side == 0 ? l : l + eb;
-              return mu * (vb[face(b, fr)] - vb[face(b, fl)]) / ha;
+              const bool has_neighbour = side == 0 ? along(f, b) > 0 : along(f, b) + 1 < count(b);
+              const double mu = has_neighbour ? 0.5 * (mu_face[fi] + mu_face[side == 0 ? fi - step : fi + step]) : mu_face[fi];
+              const std::size_t fr = side == 0 ? below_r : below_r + up, fl = side == 0 ? below_l : below_l + up;
+              return mu * (vb[fr] - vb[fl]) * per_ha;
             };
-            explicit_stress += (edge(1) - edge(0)) / h(b);
+            explicit_stress += (edge(1) - edge(0)) * per_h[sb];
           }
           Rs += V * explicit_stress;
           // solids pressure gradient (kinetic + frictional), explicit in this iterate
-          Rs -= V * (solids_pressure[cell(f)] - solids_pressure[cell(l)]) / ha;
+          Rs -= V * (solids_pressure[cr] - solids_pressure[cl]) * per_ha;
         }
         const double B = outlet ? 0.0 : beta[sa][fi] * V;
-        const double det = (Ag + B) * (As + B) - B * B;
+        const double per_det = 1.0 / ((Ag + B) * (As + B) - B * B);
         const double es_p = outlet ? 0.0 : es;
-        uhat[sa][fi] = ((As + B) * Rg + B * Rs) / det;
-        vhat[sa][fi] = (B * Rg + (Ag + B) * Rs) / det;
-        dg[sa][fi] = V * ((As + B) * eg + B * es_p) / det;
-        ds[sa][fi] = V * (B * eg + (Ag + B) * es_p) / det;
-        cg[sa][fi] = V * B / det;
-        cs[sa][fi] = outlet ? 0.0 : V * (Ag + B) / det;
+        uhat[sa][fi] = ((As + B) * Rg + B * Rs) * per_det;
+        vhat[sa][fi] = (B * Rg + (Ag + B) * Rs) * per_det;
+        dg[sa][fi] = V * ((As + B) * eg + B * es_p) * per_det;
+        ds[sa][fi] = V * (B * eg + (Ag + B) * es_p) * per_det;
+        cg[sa][fi] = V * B * per_det;
+        cs[sa][fi] = outlet ? 0.0 : V * (Ag + B) * per_det;
       });
     }
   }
 
   double upwind_fraction(const std::vector<double>& frac, int a, const Index3& f, double velocity) const {
-    const Index3 l = f - fluid::unit_index(a);
-    const bool hl = inside(l), hr = inside(f);
-    if (hl && hr) return velocity >= 0.0 ? frac[cell(l)] : frac[cell(f)];
-    return hl ? frac[cell(l)] : frac[cell(f)];
+    const bool hl = along(f, a) > 0, hr = along(f, a) < count(a);  // the cells l = f - e_a and f inside
+    const std::size_t r = cell(f), l = r - cell_stride[static_cast<std::size_t>(a)];
+    if (hl && hr) return velocity >= 0.0 ? frac[l] : frac[r];
+    return hl ? frac[l] : frac[r];
   }
 
   // The limited part of the face value (the face value less the upwind one) of the settings'
   // scheme; 0 for upwind, at boundary faces and where the far upwind cell is outside.
   double limited_correction(const std::vector<double>& frac, int a, const Index3& f, double velocity) const {
     if (s.fraction_scheme == FractionScheme::upwind) return 0.0;
-    const Index3 l = f - fluid::unit_index(a);
-    if (!inside(l) || !inside(f)) return 0.0;
+    const int pos = along(f, a);
+    if (pos == 0 || pos == count(a)) return 0.0;
     const bool forward = velocity >= 0.0;
-    const Index3 up = forward ? l : f, down = forward ? f : l;
-    const Index3 far = forward ? l - fluid::unit_index(a) : f + fluid::unit_index(a);
-    if (!inside(far)) return 0.0;
-    const double eu = frac[cell(up)];
-    return limited_face_value(s.fraction_scheme, frac[cell(far)], eu, frac[cell(down)]) - eu;
+    if (forward ? pos < 2 : pos + 1 >= count(a)) return 0.0;  // the far cell l - e_a or f + e_a outside
+    const std::size_t step = cell_stride[static_cast<std::size_t>(a)], r = cell(f), l = r - step;
+    const std::size_t up = forward ? l : r, down = forward ? r : l, far = forward ? l - step : r + step;
+    const double eu = frac[up];
+    return limited_face_value(s.fraction_scheme, frac[far], eu, frac[down]) - eu;
   }
 
   double face_fraction(const std::vector<double>& frac, int a, const Index3& f, double velocity) const {
     return upwind_fraction(frac, a, f, velocity) + limited_correction(frac, a, f, velocity);
+  }
+  // face_fraction for the gas and for the solids velocity of face f (only the directions matter:
+  // one evaluation where both phases cross the face the same way)
+  std::pair<double, double> face_fractions(const std::vector<double>& frac, int a, const Index3& f, double gas_velocity,
+                                           double solids_velocity) const {
+    const double gas = face_fraction(frac, a, f, gas_velocity);
+    return {gas, (gas_velocity >= 0.0) == (solids_velocity >= 0.0) ? gas : face_fraction(frac, a, f, solids_velocity)};
   }
 
   // --- step 3: pressure from the divergence-free mixture volume flux ---
@@ -576,22 +641,19 @@ struct TwoFluidSolver::Impl {
     // the face coefficients in parallel (each face its own), then added to the cells in order
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      const double A = area(a), ha = h(a);
-      parallel_faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      const double A = area(a), A_per_h = area(a) / h(a), A_per_half_h = area(a) / (0.5 * h(a));
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f) && !outlet_face(a, f)) return;
-        const double es_g = face_fraction(st.solids_fraction, a, f, st.gas_velocity[sa][fi]);
-        const double es_s = face_fraction(st.solids_fraction, a, f, st.solids_velocity[sa][fi]);
+        const auto [es_g, es_s] = face_fractions(st.solids_fraction, a, f, st.gas_velocity[sa][fi], st.solids_velocity[sa][fi]);
         face_flux[sa][fi] = A * ((1.0 - es_g) * uhat[sa][fi] + es_s * vhat[sa][fi]);
-        face_k[sa][fi] = outlet_face(a, f) ? A * ((1.0 - es_g) * dg[sa][fi]) / (0.5 * ha)
-                                           : A * ((1.0 - es_g) * dg[sa][fi] + es_s * ds[sa][fi]) / ha;
+        face_k[sa][fi] = outlet_face(a, f) ? A_per_half_h * ((1.0 - es_g) * dg[sa][fi])
+                                           : A_per_h * ((1.0 - es_g) * dg[sa][fi] + es_s * ds[sa][fi]);
       });
     }
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a);
-      faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         const Index3 l = f - fluid::unit_index(a);
         if (inlet_face(a, f)) {
           rhs[cell(f)] += U * A;  // inflow into the bottom cell
@@ -620,9 +682,8 @@ struct TwoFluidSolver::Impl {
     // corrected velocities
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      const double ha = h(a);
-      faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      const double per_h = 1.0 / h(a), per_half_h = 1.0 / (0.5 * h(a));
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (inlet_face(a, f)) {
           const double es = st.solids_fraction[cell(f)];
           st.gas_velocity[sa][fi] = U / std::max(1.0 - es, 1.0e-3);
@@ -633,9 +694,8 @@ struct TwoFluidSolver::Impl {
           st.gas_velocity[sa][fi] = st.solids_velocity[sa][fi] = 0.0;
           return;
         }
-        const Index3 l = f - fluid::unit_index(a);
-        const double grad = outlet_face(a, f) ? (0.0 - st.pressure[cell(l)]) / (0.5 * ha)
-                                              : (st.pressure[cell(f)] - st.pressure[cell(l)]) / ha;
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
+        const double grad = outlet_face(a, f) ? (0.0 - st.pressure[l]) * per_half_h : (st.pressure[r] - st.pressure[l]) * per_h;
         st.gas_velocity[sa][fi] = uhat[sa][fi] - dg[sa][fi] * grad;
         st.solids_velocity[sa][fi] = outlet_face(a, f) ? 0.0 : vhat[sa][fi] - ds[sa][fi] * grad;
       });
@@ -649,30 +709,29 @@ struct TwoFluidSolver::Impl {
     const double V = volume;
     double* values = amat.valuePtr();
     std::fill(values, values + amat.nonZeros(), 0.0);
+    const double inertia = V / step_dt;
     for (std::size_t i = 0; i < ncell; ++i) {
-      values[diag_slot[i]] += V / step_dt;
-      rhs[static_cast<Eigen::Index>(i)] = V / step_dt * old.solids_fraction[i];
+      values[diag_slot[i]] += inertia;
+      rhs[static_cast<Eigen::Index>(i)] = inertia * old.solids_fraction[i];
     }
     const std::vector<double> previous = st.solids_fraction;
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a);
       // the TVD part of each face's flux by deferred correction (from the last iterate), in parallel
-      parallel_faces_of(a, [&](const Index3& f) {
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;
-        const std::size_t fi = face(a, f);
         const double v = st.solids_velocity[sa][fi];
         face_flux[sa][fi] = A * v * limited_correction(previous, a, f, v);
       });
     }
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      const double A = area(a), ha = h(a);
-      faces_of(a, [&](const Index3& f) {
+      const double A = area(a), A_per_h = area(a) / h(a);
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;  // no solids cross any boundary
-        const std::size_t fi = face(a, f);
-        const Index3 l = f - fluid::unit_index(a);
-        const auto pl = static_cast<Eigen::Index>(cell(l)), pr = static_cast<Eigen::Index>(cell(f));
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
+        const auto pl = static_cast<Eigen::Index>(l), pr = static_cast<Eigen::Index>(r);
         const double v = st.solids_velocity[sa][fi];
         const double F = A * v;
         // upwind convection: from l to r if v > 0
@@ -685,15 +744,15 @@ struct TwoFluidSolver::Impl {
         const double tvd_flux = face_flux[sa][fi];
         rhs[pl] -= tvd_flux;
         rhs[pr] += tvd_flux;
-        const double es_f = 0.5 * (previous[cell(l)] + previous[cell(f)]);
-        const double slope = 0.5 * (pressure_slope[cell(l)] + pressure_slope[cell(f)]);
-        const double D = A * es_f * cs[sa][fi] * slope / ha;
+        const double es_f = 0.5 * (previous[l] + previous[r]);
+        const double slope = 0.5 * (pressure_slope[l] + pressure_slope[r]);
+        const double D = A_per_h * es_f * cs[sa][fi] * slope;
         {
           values[slot[0]] += D;
           values[slot[1]] += D;
           values[slot[2]] += -D;
           values[slot[3]] += -D;
-          const double explicit_flux = D * (previous[cell(f)] - previous[cell(l)]);  // from r to l
+          const double explicit_flux = D * (previous[r] - previous[l]);  // from r to l
           rhs[pl] += -explicit_flux;
           rhs[pr] += explicit_flux;
         }
@@ -724,13 +783,11 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double ha = h(a);
-      faces_of(a, [&](const Index3& f) {
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
         if (boundary_face(a, f)) return;
-        const std::size_t fi = face(a, f);
-        const Index3 l = f - fluid::unit_index(a);
-        const double change = ((st.solids_fraction[cell(f)] - st.solids_fraction[cell(l)]) -
-                               (previous[cell(f)] - previous[cell(l)])) / ha;
-        const double slope = 0.5 * (pressure_slope[cell(l)] + pressure_slope[cell(f)]);
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
+        const double change = ((st.solids_fraction[r] - st.solids_fraction[l]) - (previous[r] - previous[l])) / ha;
+        const double slope = 0.5 * (pressure_slope[l] + pressure_slope[r]);
         st.solids_velocity[sa][fi] -= cs[sa][fi] * slope * change;
         st.gas_velocity[sa][fi] -= cg[sa][fi] * slope * change;
       });
@@ -782,23 +839,21 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const double A = area(a);
-      parallel_faces_of(a, [&](const Index3& f) {
-        const std::size_t fi = face(a, f);
+      parallel_faces_of(a, [&](const Index3& f, std::size_t fi) {
         double flux = 0.0;
         if (inlet_face(a, f)) flux = s.superficial_velocity * A;
         else if (boundary_face(a, f) && !outlet_face(a, f)) flux = 0.0;
         else {
-          const double eg = 1.0 - face_fraction(st.solids_fraction, a, f, st.gas_velocity[sa][fi]);
-          const double es = face_fraction(st.solids_fraction, a, f, st.solids_velocity[sa][fi]);
-          flux = A * (eg * st.gas_velocity[sa][fi] + es * st.solids_velocity[sa][fi]);
+          const auto [es_g, es] = face_fractions(st.solids_fraction, a, f, st.gas_velocity[sa][fi], st.solids_velocity[sa][fi]);
+          flux = A * ((1.0 - es_g) * st.gas_velocity[sa][fi] + es * st.solids_velocity[sa][fi]);
         }
         face_flux[sa][fi] = flux;
       });
-      faces_of(a, [&](const Index3& f) {
-        const Index3 l = f - fluid::unit_index(a);
-        const double flux = face_flux[sa][face(a, f)];
-        if (inside(l)) div[cell(l)] += flux;
-        if (inside(f)) div[cell(f)] -= flux;
+      faces_of(a, [&](const Index3& f, std::size_t fi) {
+        const std::size_t r = cell(f), l = r - cell_stride[sa];
+        const double flux = face_flux[sa][fi];
+        if (along(f, a) > 0) div[l] += flux;
+        if (along(f, a) < count(a)) div[r] -= flux;
       });
     }
     double worst = 0.0;
@@ -818,7 +873,7 @@ struct TwoFluidSolver::Impl {
         const double es = st.solids_fraction[p];
         double t = tmin;
         if (es > tiny_solids) {
-          t = closures::algebraic_granular_temperature(s.kinetic_theory, mat, es, strain_rate(st, c), beta_cell[p]);
+          t = closures::algebraic_granular_temperature(s.kinetic_theory, mat, es, strain_rate(st, c, p), beta_cell[p]);
           if (!finite(t)) t = 1.0;
         }
         st.granular_temperature[p] = std::clamp(t, tmin, 1.0);
@@ -828,15 +883,22 @@ struct TwoFluidSolver::Impl {
     temperature_matrix.clear();
     std::vector<double>& rhs = band_rhs;
     const double V = volume, rho_s = mat.particle_density;
-    parallel_cells([&](const Index3& c) {  // each cell writes its own row
-      const std::size_t p = cell(c);
+    // the factors of the coefficients that are the same in every cell
+    const double inertia = 1.5 * rho_s * V / step_dt;
+    std::array<double, 3> convection{}, conduction{};
+    for (int a : axes) {
+      const double ha = h(a);
+      convection[static_cast<std::size_t>(a)] = 1.5 * rho_s * V / ha;
+      conduction[static_cast<std::size_t>(a)] = V / (ha * ha);
+    }
+    parallel_cells([&](const Index3& c, std::size_t p) {  // each cell writes its own row
       const double es = std::max(st.solids_fraction[p], 0.0);
       const double es_in = std::max(es, tiny_solids);
       const double theta = std::max(old.granular_temperature[p], tmin);
-      const double a0 = 1.5 * rho_s * es_in * V / step_dt;
+      const double a0 = es_in * inertia;
       double diag = a0;
       double b = a0 * old.granular_temperature[p];
-      const auto d = strain_rate(st, c);
+      const auto d = strain_rate(st, c, p);
       const double tr = d.trace();
       // production sigma_s : grad v = -p_s tr D + 2 mu D:D + (lambda - 2/3 mu) (tr D)^2; the kinetic
       // pressure (proportional to Theta) implicit when it removes energy (expansion)
@@ -854,10 +916,9 @@ struct TwoFluidSolver::Impl {
       for (int a : axes) {
         const auto sa = static_cast<std::size_t>(a);
         const double ha = h(a);
+        const std::size_t low_face = face(a, c);
         for (int side = 0; side < 2; ++side) {
-          const Index3 fidx = side == 0 ? c : c + fluid::unit_index(a);
-          const Index3 nb = side == 0 ? c - fluid::unit_index(a) : c + fluid::unit_index(a);
-          if (!inside(nb)) {
+          if (side == 0 ? along(c, a) == 0 : along(c, a) + 1 == count(a)) {  // no neighbour cell on this side
             // adiabatic walls, or Johnson-Jackson's wall flux q = k |u_slip|^2 - c Theta^1.5 into the
             // cell through the wall area V/h: slip work explicit, wall dissipation implicit
             // (c sqrt(Theta^n) Theta)
@@ -881,12 +942,13 @@ struct TwoFluidSolver::Impl {
             }
             continue;
           }
-          const double v = st.solids_velocity[sa][face(a, fidx)];
-          const double conv = 1.5 * rho_s * es * V / ha * (side == 0 ? std::max(v, 0.0) : std::max(-v, 0.0));
-          const double kap = 0.5 * (conductivity[p] + conductivity[cell(nb)]);
-          const double cond = kap * V / (ha * ha);
+          const double v = st.solids_velocity[sa][side == 0 ? low_face : low_face + face_stride[sa][sa]];
+          const std::size_t nb = side == 0 ? p - cell_stride[sa] : p + cell_stride[sa];
+          const double conv = es * convection[sa] * (side == 0 ? std::max(v, 0.0) : std::max(-v, 0.0));
+          const double kap = 0.5 * (conductivity[p] + conductivity[nb]);
+          const double cond = kap * conduction[sa];
           diag += conv + cond;
-          temperature_matrix.add(p, cell(nb), -(conv + cond));
+          temperature_matrix.add(p, nb, -(conv + cond));
         }
       }
       temperature_matrix.add(p, p, diag);
@@ -904,27 +966,29 @@ struct TwoFluidSolver::Impl {
 
   void check_finite(const TwoFluidState& st) const {
     auto check_cells = [&](const std::vector<double>& v, const char* what) {
-      for (std::size_t i = 0; i < v.size(); ++i)
-        if (!finite(v[i])) {
-          const int ii = static_cast<int>(i % static_cast<std::size_t>(n[0]));
-          const int jj = static_cast<int>((i / static_cast<std::size_t>(n[0])) % static_cast<std::size_t>(n[1]));
-          const int kk = static_cast<int>(i / (static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1])));
-          throw StepFailure{what, cell_name({ii, jj, kk}), v[i]};
-        }
+      const std::size_t i = first_failure(v.size(), [&](std::size_t c) { return finite(v[c]); });
+      if (i == v.size()) return;
+      const int ii = static_cast<int>(i % static_cast<std::size_t>(n[0]));
+      const int jj = static_cast<int>((i / static_cast<std::size_t>(n[0])) % static_cast<std::size_t>(n[1]));
+      const int kk = static_cast<int>(i / (static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1])));
+      throw StepFailure{what, cell_name({ii, jj, kk}), v[i]};
     };
     check_cells(st.solids_fraction, "solids fraction");
     check_cells(st.pressure, "gas pressure");
     check_cells(st.granular_temperature, "granular temperature");
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
-      for (std::size_t i = 0; i < nface[sa]; ++i) {
-        const double ug = st.gas_velocity[sa][i], vs = st.solids_velocity[sa][i];
-        const bool gas_bad = !finite(ug) || std::abs(ug) > 1000.0;
-        if (gas_bad || !finite(vs) || std::abs(vs) > 100.0)
-          throw StepFailure{fmt::format("{} velocity component {} {}", gas_bad ? "gas" : "solids", "xyz"[a],
-                                        finite(gas_bad ? ug : vs) ? "beyond physical bounds (1000 m/s gas, 100 m/s solids)" : "not finite"),
-                            face_name(a, i), gas_bad ? ug : vs};
-      }
+      const auto& gas = st.gas_velocity[sa];
+      const auto& solids = st.solids_velocity[sa];
+      // not finite or beyond physical bounds (a NaN fails both comparisons)
+      const std::size_t i =
+          first_failure(nface[sa], [&](std::size_t f) { return (std::abs(gas[f]) <= 1000.0) & (std::abs(solids[f]) <= 100.0); });
+      if (i == nface[sa]) continue;
+      const double ug = gas[i], vs = solids[i];
+      const bool gas_bad = !(std::abs(ug) <= 1000.0);
+      throw StepFailure{fmt::format("{} velocity component {} {}", gas_bad ? "gas" : "solids", "xyz"[a],
+                                    finite(gas_bad ? ug : vs) ? "beyond physical bounds (1000 m/s gas, 100 m/s solids)" : "not finite"),
+                        face_name(a, i), gas_bad ? ug : vs};
     }
   }
 
@@ -949,17 +1013,19 @@ struct TwoFluidSolver::Impl {
       update_closures(st);
       update_drag(st);
       momentum(old, st);
-      for (int a : axes)
-        for (std::size_t i = 0; i < nface[static_cast<std::size_t>(a)]; ++i) {
-          const auto sa = static_cast<std::size_t>(a);
-          if (!finite(uhat[sa][i] + vhat[sa][i] + dg[sa][i] + ds[sa][i] + cs[sa][i] + beta[sa][i] + face_mu[sa][i]))
-            throw StepFailure{fmt::format("momentum coefficients {} {} {} {} {} {} {}", uhat[sa][i], vhat[sa][i], dg[sa][i], ds[sa][i], cs[sa][i], beta[sa][i], face_mu[sa][i]), face_name(a, i), 0.0};
-        }
+      for (int a : axes) {
+        const auto sa = static_cast<std::size_t>(a);
+        const std::size_t i = first_failure(nface[sa], [&](std::size_t f) {
+          return finite(uhat[sa][f] + vhat[sa][f] + dg[sa][f] + ds[sa][f] + cs[sa][f] + beta[sa][f] + face_mu[sa][f]);
+        });
+        if (i < nface[sa])
+          throw StepFailure{fmt::format("momentum coefficients {} {} {} {} {} {} {}", uhat[sa][i], vhat[sa][i], dg[sa][i], ds[sa][i], cs[sa][i], beta[sa][i], face_mu[sa][i]), face_name(a, i), 0.0};
+      }
       solve_pressure(st);
       check_finite(st);
-      for (std::size_t i = 0; i < ncell; ++i)
-        if (!finite(pressure_slope[i]) || !finite(solids_pressure[i]))
-          throw StepFailure{"solids pressure or its slope", fmt::format("cell index {}", i), pressure_slope[i]};
+      if (const std::size_t i = first_failure(ncell, [&](std::size_t c) { return finite(pressure_slope[c]) & finite(solids_pressure[c]); });
+          i < ncell)
+        throw StepFailure{"solids pressure or its slope", fmt::format("cell index {}", i), pressure_slope[i]};
       double m = 0.0;
       change = solve_solids_fraction(old, st, m);
       moved += m;
@@ -1039,16 +1105,16 @@ TwoFluidState TwoFluidSolver::initial_bed(double bed_height, double solids_fract
     st.solids_velocity[sa].assign(m.nface[sa], 0.0);
   }
   if (m.grid.is_active(2)) {
-    m.faces_of(2, [&](const Index3& f) {
+    m.faces_of(2, [&](const Index3& f, std::size_t fi) {
       if (m.along(f, 2) == 0) return;
       const Index3 l = f - fluid::unit_index(2);
       const double es = m.inside(f) ? 0.5 * (st.solids_fraction[m.cell(l)] + st.solids_fraction[m.cell(f)])
                                     : st.solids_fraction[m.cell(l)];
-      st.gas_velocity[2][m.face(2, f)] = m.s.superficial_velocity / (1.0 - es);
+      st.gas_velocity[2][fi] = m.s.superficial_velocity / (1.0 - es);
     });
-    m.faces_of(2, [&](const Index3& f) {
+    m.faces_of(2, [&](const Index3& f, std::size_t fi) {
       if (m.along(f, 2) == 0)
-        st.gas_velocity[2][m.face(2, f)] = m.s.superficial_velocity / (1.0 - st.solids_fraction[m.cell(f)]);
+        st.gas_velocity[2][fi] = m.s.superficial_velocity / (1.0 - st.solids_fraction[m.cell(f)]);
     });
   }
   return st;
