@@ -42,7 +42,10 @@ TEST(TwoFluidSlow, FluidizedBedPressureDropEqualsBedWeight) {
   solver.advance_to(st, 0.1);
   double sum = 0.0, lo = 1e30, hi = -1e30;
   int n = 0;
-  while (st.time < 0.4) {
+  // Averaged over 0.9 s: the packed start heaves the bed with a period of about 0.2 s, and the
+  // running mean is still settling after it (measured: +4.9 % of the weight over 0.1-0.4 s, +3.1 %
+  // to 0.5 s, +2.0 % to 1 s), so a window of one or two heaves is no time average.
+  while (st.time < 1.0) {
     solver.step(st);
     const double dp = solver.pressure_drop(st) - s.gas_density * g * height;
     sum += dp;
