@@ -1032,14 +1032,22 @@ struct TwoFluidSolver::Impl {
       check_finite(st);
       residual = continuity_residual(st);
       r.outer_iterations = it;
-      if (s.max_outer_iterations == 1 || (change <= s.outer_tolerance && residual <= s.outer_tolerance * 1e3)) {
+      // Converged: the iterate stopped changing and the mixture continuity holds. A one-pass step
+      // (max_outer_iterations = 1) has no iterate to compare and is held to the continuity test
+      // alone, so that a time step too large for the lagged coefficients is halved instead of
+      // accepted (on the paper bed at 2e-5 s the residual stays below 2.5e-3 against the limit's
+      // 1e-2; at 1e-2 s it is 0.05-0.9).
+      const bool settled = s.max_outer_iterations == 1 || change <= s.outer_tolerance;
+      if (settled && residual <= s.outer_tolerance * 1e3) {
         converged = true;
         break;
       }
     }
     if (!converged)
-      throw StepFailure{fmt::format("outer iterations (change of eps_s {:.3g}, continuity residual {:.3g})", change, residual),
-                        "the whole grid", change};
+      throw StepFailure{s.max_outer_iterations == 1
+                            ? fmt::format("one-pass step (continuity residual {:.3g} above {:.3g})", residual, s.outer_tolerance * 1e3)
+                            : fmt::format("outer iterations (change of eps_s {:.3g}, continuity residual {:.3g})", change, residual),
+                        "the whole grid", s.max_outer_iterations == 1 ? residual : change};
     granular_temperature(old, st);
     check_finite(st);
     r.solids_fraction_change = change;
