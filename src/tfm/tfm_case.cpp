@@ -4,8 +4,10 @@
 #include <array>
 #include <cmath>
 #include <fmt/format.h>
+#include <optional>
 #include <string_view>
 
+#include "core/background_task.hpp"
 #include "core/error.hpp"
 
 namespace bedmix::tfm {
@@ -93,6 +95,7 @@ TfmCase read_tfm_case(const config::Table& root) {
   c.tracer_options.scheme = lookup(tracer_scheme_names, tracers.string("scheme", "heun"), "tracer scheme", tracers.where("scheme"));
   c.tracer_options.dilute_solids_fraction = tracers.number("dilute_solids_fraction", 0.01, Range::closed(0.0, 1.0));
   c.tracer_options.settling_speed = tracers.number("settling_speed", 1.0, Range::non_negative());
+  c.background_tracers = tracers.boolean("background", true);
 
   s.validate(root.where("solids"));
   return c;
@@ -135,9 +138,19 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
     loop.tracer_time = state.time;
     loop.since_tracers = 0;
   }
+  // The tracer advance in flight on the worker thread reads these two states (the solids
+  // velocity at both ends of its interval); declared before the worker, which waits for it when
+  // the loop unwinds.
+  TwoFluidState tracer_from, tracer_to;
+  std::optional<BackgroundTask> worker;
+  if (tc.background_tracers && !tracers.ids.empty()) worker.emplace();
+  const auto tracers_ready = [&] {
+    if (worker) worker->wait();
+  };
   double checkpoint_time = -1.0;  // simulated time of the last checkpoint written, s
   const auto checkpoint = [&] {
     if (!control.checkpoint) return;
+    tracers_ready();
     loop.step_control = solver.step_control();
     control.checkpoint(loop);
     checkpoint_time = state.time;
@@ -150,8 +163,17 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
     if (observers.step) observers.step(r);
     const bool snapshot_due = state.time >= loop.next_snapshot * (1.0 - 1e-12);
     if (!tracers.ids.empty() && (++loop.since_tracers >= tc.steps_per_tracer_advance || snapshot_due)) {
-      advance(tracers, solver.solids_view(loop.at_tracer_start), solver.solids_view(state), tc.tracer_options,
-              state.time - loop.tracer_time);
+      const double interval = state.time - loop.tracer_time;
+      if (worker && !snapshot_due) {
+        worker->wait();
+        tracer_from = std::move(loop.at_tracer_start);
+        tracer_to = state;
+        const StaggeredVelocityView from = solver.solids_view(tracer_from), to = solver.solids_view(tracer_to);
+        worker->run([&tracers, from, to, &tc, interval] { advance(tracers, from, to, tc.tracer_options, interval); });
+      } else {
+        tracers_ready();
+        advance(tracers, solver.solids_view(loop.at_tracer_start), solver.solids_view(state), tc.tracer_options, interval);
+      }
       loop.at_tracer_start = state;
       loop.tracer_time = state.time;
       loop.since_tracers = 0;
@@ -178,6 +200,7 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
       break;
     }
   }
+  tracers_ready();
   // A finished run ends with a checkpoint too, so that it can be continued to a later end time.
   if (result.completed && checkpoint_time != state.time) checkpoint();
   result.steps = loop.steps;

@@ -55,6 +55,9 @@ struct TfmCase {
   std::uint64_t tracer_seed = 1;
   int steps_per_tracer_advance = 10;
   TracerOptions tracer_options;
+  /// Advance the tracers on a second thread while the solver takes its next steps (the tracers do
+  /// not act on the flow, so the results are the same either way; only the wall time differs).
+  bool background_tracers = true;
 };
 
 /// Reads a whole TFM case from the root table; the caller runs CaseFile::check_unused afterwards.
@@ -118,7 +121,8 @@ struct TfmRunResult {
 
 /// Runs the case from the static bed to `end_time`: tracers seeded in the static bed, advanced
 /// every `steps_per_tracer_advance` solver steps with the solids velocity at both ends of that
-/// interval (second order, docs/tfm.md), snapshots as mixing::Snapshot at `snapshot_interval`.
+/// interval (second order, docs/tfm.md; on a second thread with `background_tracers`, joined
+/// before every snapshot, checkpoint and the end), snapshots as mixing::Snapshot at `snapshot_interval`.
 /// With `control.resume`, the loop continues from that state (no initial sample, snapshot or
 /// fields; the observers see only what follows).
 TfmRunResult run_tfm(const TfmCase& tfm_case, const TfmObservers& observers = {}, const TfmRunControl& control = {});

@@ -3,9 +3,11 @@
 // mixing snapshots, and the bed starts to expand (the pressure drop approaches the bed weight).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config/case_file.hpp"
@@ -50,6 +52,39 @@ TEST(TwoFluidPaperBed, ShortRunConservesSolidsAndCarriesTracers) {
     EXPECT_GE(x, 0.0);
     EXPECT_LE(x, c.settings.solids.max_packing);
   }
+}
+
+// The tracers advanced on the worker thread (tracers.background, the default) end where the
+// synchronous advance puts them, bit for bit, and so do the snapshots they make; the flow does not
+// see them either way.
+TEST(TwoFluidPaperBed, BackgroundTracersMatchTheSynchronousAdvance) {
+  auto run = [](bool background) {
+    auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml");
+    file.set("time.end=0.003");
+    file.set("time.snapshot_interval=0.001");
+    file.set("tracers.count=500");
+    file.set("tracers.steps_per_advance=3");  // 150 steps: advances between and at the snapshots
+    file.set(background ? "tracers.background=true" : "tracers.background=false");
+    TfmCase c = read_tfm_case(file.root());
+    file.check_unused();
+    EXPECT_EQ(c.background_tracers, background);
+    std::vector<std::vector<Vec3>> frames;
+    TfmObservers obs;
+    obs.snapshot = [&](const mixing::Snapshot& s) { frames.push_back(s.positions); };
+    TfmRunResult r = run_tfm(c, obs);
+    frames.push_back(r.tracers.positions);
+    return std::make_pair(frames, r.final_state.solids_fraction);
+  };
+  const auto [background_frames, background_eps] = run(true);
+  const auto [synchronous_frames, synchronous_eps] = run(false);
+  ASSERT_EQ(background_frames.size(), 5u);  // t = 0, 1, 2, 3 ms and the final set
+  EXPECT_EQ(background_frames, synchronous_frames);
+  EXPECT_EQ(background_eps, synchronous_eps);
+  // and the tracers did move over the run (the comparison is not of two unmoved sets)
+  double moved = 0.0;
+  for (std::size_t k = 0; k < background_frames.front().size(); ++k)
+    moved = std::max(moved, norm(background_frames.back()[k] - background_frames.front()[k]));
+  EXPECT_GT(moved, 1e-6);
 }
 
 }  // namespace
