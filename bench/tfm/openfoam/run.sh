@@ -16,6 +16,8 @@
 #   PARALLEL=1         run the two codes at the same time (on a shared machine this halves the
 #                      waiting; CPU time stays the figure to compare)
 #   SKIP_BEDMIX=1 / SKIP_OPENFOAM=1  reuse an earlier run in WORK (its timing file is kept)
+#   BEDMIX_EXTRA="--set numerics.max_outer_iterations=30"  more bedmix case overrides (this one:
+#                      converged steps instead of the case file's one pass per step)
 # Both codes run on one thread (OMP_NUM_THREADS=1; twoPhaseEulerFoam serial). OpenFOAM starts from
 # bedmix's static bed (its t = 0 field, with the seeded random packing variation).
 set -euo pipefail
@@ -67,8 +69,11 @@ time_run() {
 # Gidaspow viscosity/conductivity; drag.model = "gidaspow_1994" (Ergun / Wen-Yu), as OpenFOAM's
 # GidaspowErgunWenYu (OpenFOAM v1912 has no Beetstra drag, the case file's). Everything else
 # (fluidized start 0.49 over 0.0296 m, no frictional stress, Superbee fractions, e = 0.9,
-# no-slip walls, dt) is the case file's.
-BEDMIX_SETS=(--set kinetic_theory.preset=gidaspow --set drag.model=gidaspow_1994)
+# no-slip walls, dt, one pass per step) is the case file's. The tracers are advanced on bedmix's
+# own thread (tracers.background = false, same results) so that each code has one core.
+# shellcheck disable=SC2206
+BEDMIX_SETS=(--set kinetic_theory.preset=gidaspow --set drag.model=gidaspow_1994 --set tracers.background=false
+  ${BEDMIX_EXTRA:-})
 run_bedmix() {
   rm -rf "$WORK/bedmix"
   echo "== bedmix run (cases/paper/tfm.toml, preset gidaspow, drag gidaspow_1994)"
