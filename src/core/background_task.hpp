@@ -52,14 +52,14 @@ class BackgroundTask {
       ready_.wait(lock, [this] { return work_ || quit_; });
       if (quit_ && !work_) return;
       lock.unlock();
+      std::exception_ptr error;
       try {
         work_();
       } catch (...) {
-        lock.lock();
-        error_ = std::current_exception();
-        lock.unlock();
+        error = std::current_exception();
       }
       lock.lock();
+      error_ = error;
       work_ = nullptr;
       done_.notify_all();
     }

@@ -14,7 +14,8 @@ namespace bedmix::tfm {
 
 /// A square matrix with half-bandwidth `b` (entry (i, j) is zero for |i - j| > b), stored by rows:
 /// row i holds columns i - b .. i + u with u = b rounded up to a multiple of 8 (the slots beyond
-/// i + b stay zero), so that the elimination updates whole 8-wide blocks without a remainder loop. add() accumulates entries; factorize() then solve() solves A x = r by
+/// i + b stay zero), so that the elimination updates whole 8-wide blocks without a remainder
+/// loop. add() accumulates entries; factorize() then solve() solves A x = r by
 /// LU without pivoting, which is stable for the diagonally dominant matrices the solver assembles
 /// (GVL 4.3.5; the granular-temperature matrix is strictly diagonally dominant by rows).
 class BandedMatrix {
