@@ -33,7 +33,8 @@ class BandedMatrix {
 
   /// LU factorisation in place (A is overwritten). Returns false at a zero or non-finite pivot.
   bool factorize();
-  /// x = A^-1 r with the factors (r and x may be the same span).
+  /// x = A^-1 r with the factors (r and x may be the same span). Not safe to call concurrently
+  /// on one matrix (it uses the matrix's workspace).
   void solve(std::span<const double> r, std::span<double> x) const;
 
 
@@ -42,6 +43,9 @@ class BandedMatrix {
   std::size_t upper_ = 0;  // b rounded up to a multiple of 8
   std::size_t w_ = 1;      // slots per row, b + 1 + upper_
   std::vector<double> band_;
+  std::vector<double> inverse_pivot_;  // 1 / U(k, k), written by factorize()
+  static constexpr std::size_t latest = 4;  // unknowns the solve keeps in registers
+  mutable std::vector<double> work_;   // solve()'s padded unknowns (solve is not reentrant)
 };
 
 }  // namespace bedmix::tfm

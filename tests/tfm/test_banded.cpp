@@ -1,5 +1,6 @@
 // BandedMatrix: the LU solve inside the band reproduces a known solution of diagonally dominant
-// banded systems (symmetric and not), at the edges of the band and for bandwidth 0 and n - 1.
+// banded systems (symmetric and not), at the edges of the band and for bandwidth 0 and n - 1, and
+// for each split of the blocked substitutions.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -51,6 +52,14 @@ TEST(BandedMatrix, SolvesDiagonallyDominantSystemsToRoundOff) {
   EXPECT_LT(relative_error(30, 0, true, 6), 1e-14);
   EXPECT_LT(relative_error(30, 29, true, 7), 1e-13);
   EXPECT_LT(relative_error(200, 20, true, 8), 1e-13);
+}
+
+// The solve splits each row's dot product into 8-wide blocks, a scalar tail and the four latest
+// unknowns (plain substitutions below b = 4): every split, and the paper grid's 20 x 120.
+TEST(BandedMatrix, SolvesAtEveryBandwidthOfTheBlockedSubstitutions) {
+  for (std::size_t b : {1, 2, 3, 4, 5, 11, 12, 13, 19, 20, 21, 28, 29, 40})
+    EXPECT_LT(relative_error(97, b, false, 100 + b), 1e-13) << "half-bandwidth " << b;
+  EXPECT_LT(relative_error(2400, 20, false, 9), 1e-13);
 }
 
 TEST(BandedMatrix, SolveInPlaceAndZeroPivot) {
