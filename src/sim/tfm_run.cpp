@@ -176,12 +176,14 @@ TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options)
                           s.solids_volume, s.outer_iterations, s.time_step, bed_fraction)
            << std::flush;  // read while the run goes on (bedmix study's progress)
   };
-  observers.snapshot = [&](const mixing::Snapshot& snapshot) {
+  // On the run's output thread with background tracers (tfm::TfmObservers): it uses only the
+  // snapshot, `frames` and `analysis`, which the main thread reads after run_tfm's waits.
+  observers.snapshot = [&](const mixing::Snapshot& snapshot, std::size_t step) {
     mixing::Snapshot s = snapshot;
     if (two_d)
       for (auto& p : s.positions) p.y = 0.0;  // a 2D x-z bed is written with y = 0
     auto out = open_output(out_dir / "dump" / frame_name("tracers", frames, "lammpstrj"));
-    io::write_lammps_frame(out, s, static_cast<long long>(steps));
+    io::write_lammps_frame(out, s, static_cast<long long>(step));
     try {
       analysis.add(s);
     } catch (const Error& e) {

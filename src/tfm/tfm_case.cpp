@@ -129,7 +129,7 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
   if (!control.resume) {
     sample(nullptr);
     if (observers.snapshot && !tracers.ids.empty())
-      observers.snapshot(to_snapshot(tracers, solver.solids_view(state), state.time, d));
+      observers.snapshot(to_snapshot(tracers, solver.solids_view(state), state.time, d), loop.steps);
     if (observers.fields) observers.fields(solver, state);
     loop.next_sample = tc.sample_interval;
     loop.next_snapshot = tc.snapshot_interval;
@@ -144,13 +144,19 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
   TwoFluidState tracer_from, tracer_to;
   std::optional<BackgroundTask> worker;
   if (tc.background_tracers && !tracers.ids.empty()) worker.emplace();
-  const auto tracers_ready = [&] {
+  // With background tracers the snapshot observer (on the command line: the dump and the in-line
+  // mixing analysis) runs on a thread of its own too, on its own copy of the snapshot, so that
+  // neither the solver nor the next tracer advance waits for it.
+  std::optional<BackgroundTask> output;
+  if (worker && observers.snapshot) output.emplace();
+  const auto background_done = [&] {
     if (worker) worker->wait();
+    if (output) output->wait();
   };
   double checkpoint_time = -1.0;  // simulated time of the last checkpoint written, s
   const auto checkpoint = [&] {
     if (!control.checkpoint) return;
-    tracers_ready();
+    background_done();
     loop.step_control = solver.step_control();
     control.checkpoint(loop);
     checkpoint_time = state.time;
@@ -171,7 +177,7 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
         const StaggeredVelocityView from = solver.solids_view(tracer_from), to = solver.solids_view(tracer_to);
         worker->run([&tracers, from, to, &tc, interval] { advance(tracers, from, to, tc.tracer_options, interval); });
       } else {
-        tracers_ready();
+        if (worker) worker->wait();
         advance(tracers, solver.solids_view(loop.at_tracer_start), solver.solids_view(state), tc.tracer_options, interval);
       }
       loop.at_tracer_start = state;
@@ -183,8 +189,13 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
       loop.next_sample += tc.sample_interval;
     }
     if (snapshot_due) {
-      if (observers.snapshot && !tracers.ids.empty())
-        observers.snapshot(to_snapshot(tracers, solver.solids_view(state), state.time, d));
+      if (observers.snapshot && !tracers.ids.empty()) {
+        mixing::Snapshot snapshot = to_snapshot(tracers, solver.solids_view(state), state.time, d);
+        if (output)
+          output->run([&observers, snapshot = std::move(snapshot), step = loop.steps] { observers.snapshot(snapshot, step); });
+        else
+          observers.snapshot(snapshot, loop.steps);
+      }
       if (observers.fields) observers.fields(solver, state);
       loop.next_snapshot += tc.snapshot_interval;
     }
@@ -200,7 +211,7 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
       break;
     }
   }
-  tracers_ready();
+  background_done();
   // A finished run ends with a checkpoint too, so that it can be continued to a later end time.
   if (result.completed && checkpoint_time != state.time) checkpoint();
   result.steps = loop.steps;

@@ -76,7 +76,11 @@ struct TfmSample {
 /// Callbacks of a run (all optional). The library never prints.
 struct TfmObservers {
   std::function<void(const TfmSample&)> sample;
-  std::function<void(const mixing::Snapshot&)> snapshot;
+  /// Every tracer snapshot with the number of steps taken so far. With background tracers it runs
+  /// on a thread of its own, one snapshot at a time and in order, while the loop goes on calling
+  /// the other observers: it must not share unsynchronised state with them (run_tfm waits for
+  /// it before every checkpoint and at the end, and rethrows what it threw).
+  std::function<void(const mixing::Snapshot&, std::size_t step)> snapshot;
   /// The fields at t = 0 and at every snapshot time (also when there are no tracers).
   std::function<void(const TwoFluidSolver&, const TwoFluidState&)> fields;
   /// After every accepted step (for progress reports).
@@ -122,7 +126,8 @@ struct TfmRunResult {
 /// Runs the case from the static bed to `end_time`: tracers seeded in the static bed, advanced
 /// every `steps_per_tracer_advance` solver steps with the solids velocity at both ends of that
 /// interval (second order, docs/tfm.md; on a second thread with `background_tracers`, joined
-/// before every snapshot, checkpoint and the end), snapshots as mixing::Snapshot at `snapshot_interval`.
+/// before every snapshot, checkpoint and the end), snapshots as mixing::Snapshot at `snapshot_interval`
+/// (handed to the snapshot observer on a third thread with `background_tracers`).
 /// With `control.resume`, the loop continues from that state (no initial sample, snapshot or
 /// fields; the observers see only what follows).
 TfmRunResult run_tfm(const TfmCase& tfm_case, const TfmObservers& observers = {}, const TfmRunControl& control = {});

@@ -6,11 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fmt/format.h>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
 #include "config/case_file.hpp"
+#include "core/error.hpp"
 #include "tfm/tfm_case.hpp"
 
 namespace bedmix::tfm {
@@ -25,7 +28,7 @@ TEST(TwoFluidPaperBed, ShortRunConservesSolidsAndCarriesTracers) {
   file.check_unused();
   std::vector<mixing::Snapshot> frames;
   TfmObservers obs;
-  obs.snapshot = [&](const mixing::Snapshot& s) { frames.push_back(s); };
+  obs.snapshot = [&](const mixing::Snapshot& s, std::size_t) { frames.push_back(s); };
   const TfmRunResult r = run_tfm(c, obs);
   const double mass_error = std::abs(r.final_solids_volume / r.initial_solids_volume - 1.0);
   std::printf("steps %zu, outer iterations per step %.2f, retries %zu, relative solids mass change %.3g\n", r.steps,
@@ -55,36 +58,72 @@ TEST(TwoFluidPaperBed, ShortRunConservesSolidsAndCarriesTracers) {
 }
 
 // The tracers advanced on the worker thread (tracers.background, the default) end where the
-// synchronous advance puts them, bit for bit, and so do the snapshots they make; the flow does not
-// see them either way.
+// synchronous advance puts them, bit for bit, and so do the snapshots they make, handed to the
+// snapshot observer on the output thread with the same step counts; the flow does not see them
+// either way.
+TfmCase short_bed(bool background) {
+  auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml");
+  file.set("time.end=0.003");
+  file.set("time.snapshot_interval=0.001");
+  file.set("tracers.count=500");
+  file.set("tracers.steps_per_advance=3");  // 150 steps: advances between and at the snapshots
+  file.set(background ? "tracers.background=true" : "tracers.background=false");
+  TfmCase c = read_tfm_case(file.root());
+  file.check_unused();
+  EXPECT_EQ(c.background_tracers, background);
+  return c;
+}
+
 TEST(TwoFluidPaperBed, BackgroundTracersMatchTheSynchronousAdvance) {
-  auto run = [](bool background) {
-    auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml");
-    file.set("time.end=0.003");
-    file.set("time.snapshot_interval=0.001");
-    file.set("tracers.count=500");
-    file.set("tracers.steps_per_advance=3");  // 150 steps: advances between and at the snapshots
-    file.set(background ? "tracers.background=true" : "tracers.background=false");
-    TfmCase c = read_tfm_case(file.root());
-    file.check_unused();
-    EXPECT_EQ(c.background_tracers, background);
+  struct Run {
     std::vector<std::vector<Vec3>> frames;
-    TfmObservers obs;
-    obs.snapshot = [&](const mixing::Snapshot& s) { frames.push_back(s.positions); };
-    TfmRunResult r = run_tfm(c, obs);
-    frames.push_back(r.tracers.positions);
-    return std::make_pair(frames, r.final_state.solids_fraction);
+    std::vector<std::size_t> steps;
+    std::size_t off_thread = 0;  // snapshots observed on another thread than run_tfm's
+    std::vector<double> eps;
   };
-  const auto [background_frames, background_eps] = run(true);
-  const auto [synchronous_frames, synchronous_eps] = run(false);
-  ASSERT_EQ(background_frames.size(), 5u);  // t = 0, 1, 2, 3 ms and the final set
-  EXPECT_EQ(background_frames, synchronous_frames);
-  EXPECT_EQ(background_eps, synchronous_eps);
+  auto run = [](bool background) {
+    Run out;
+    TfmObservers obs;
+    const auto caller = std::this_thread::get_id();
+    obs.snapshot = [&](const mixing::Snapshot& s, std::size_t step) {
+      out.frames.push_back(s.positions);
+      out.steps.push_back(step);
+      out.off_thread += std::this_thread::get_id() != caller;
+    };
+    TfmRunResult r = run_tfm(short_bed(background), obs);
+    out.frames.push_back(r.tracers.positions);
+    out.eps = r.final_state.solids_fraction;
+    return out;
+  };
+  const Run background = run(true), synchronous = run(false);
+  ASSERT_EQ(background.frames.size(), 5u);  // t = 0, 1, 2, 3 ms and the final set
+  EXPECT_EQ(background.frames, synchronous.frames);
+  EXPECT_EQ(background.steps, (std::vector<std::size_t>{0, 50, 100, 150}));
+  EXPECT_EQ(background.steps, synchronous.steps);
+  EXPECT_EQ(background.off_thread, 3u);  // all but the initial one
+  EXPECT_EQ(synchronous.off_thread, 0u);
+  EXPECT_EQ(background.eps, synchronous.eps);
   // and the tracers did move over the run (the comparison is not of two unmoved sets)
   double moved = 0.0;
-  for (std::size_t k = 0; k < background_frames.front().size(); ++k)
-    moved = std::max(moved, norm(background_frames.back()[k] - background_frames.front()[k]));
+  for (std::size_t k = 0; k < background.frames.front().size(); ++k)
+    moved = std::max(moved, norm(background.frames.back()[k] - background.frames.front()[k]));
   EXPECT_GT(moved, 1e-6);
+}
+
+// What the snapshot observer throws on the output thread stops the run with that error.
+TEST(TwoFluidPaperBed, BackgroundSnapshotObserverErrorStopsTheRun) {
+  TfmObservers obs;
+  int seen = 0;
+  obs.snapshot = [&](const mixing::Snapshot& s, std::size_t) {
+    if (++seen == 2) throw Error("disk full", fmt::format("snapshot at t = {:.3g} s", s.time), "free some space");
+  };
+  try {
+    run_tfm(short_bed(true), obs);
+    ADD_FAILURE() << "the observer's error did not reach run_tfm's caller";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("disk full"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(seen, 2);  // nothing ran after the failed snapshot
 }
 
 }  // namespace
