@@ -91,8 +91,12 @@ void validate(const KineticTheoryClosures& c) {
 }
 
 SolidsStress evaluate(const KineticTheoryClosures& c, const GranularMaterial& m, double a, double theta) {
+  return evaluate(c, m, a, theta, c.radial_distribution(a, m.max_packing));
+}
+
+SolidsStress evaluate(const KineticTheoryClosures& c, const GranularMaterial& m, double a, double theta, double g0) {
   SolidsStress s;
-  s.g0 = c.radial_distribution(a, m.max_packing);
+  s.g0 = g0;
   s.pressure = c.solids_pressure(m, a, theta, s.g0);
   s.bulk_viscosity = c.bulk_viscosity(m, a, theta, s.g0);
   s.shear_viscosity = c.shear_viscosity(m, a, theta, s.g0);

@@ -33,6 +33,20 @@ double carnahan_starling_g0(double solids_fraction, double max_packing);
 /// SinclairJacksonRadial: g0 = 1 / (1 - (a/a_max)^(1/3)).
 double sinclair_jackson_g0(double solids_fraction, double max_packing);
 
+/// g0 and its derivative with respect to the solids fraction at one point.
+struct RadialDistributionSlope {
+  double g0 = 1.0;
+  double slope = 0.0;  ///< dg0/d eps_s (-); zero where the function clamps eps_s
+  /// The solids fraction from which the function clamps (g0 constant above it); 0 for a function
+  /// not known here, whose slope is a difference quotient.
+  double smooth_below = 0.0;
+};
+/// g0 = fn(solids_fraction, max_packing) with its analytic derivative, for the functions declared
+/// above, with the value fn returns (the same expression, so g0 is fn's to the last bit); any other
+/// function gets a central difference of step 1e-6. The two-fluid solver's solids-pressure slope
+/// dp_s/d eps_s uses it.
+RadialDistributionSlope radial_distribution_with_slope(RadialDistributionFn fn, double solids_fraction, double max_packing);
+
 inline constexpr std::array<Named<RadialDistributionFn>, 3> radial_distributions{{
     {"ma_ahmadi", &ma_ahmadi_g0},
     {"carnahan_starling", &carnahan_starling_g0},

@@ -355,7 +355,8 @@ struct TwoFluidSolver::Impl {
     parallel_cells([&](const Index3& c, std::size_t p) {
       const double es = std::max(st.solids_fraction[p], 0.0);
       const double theta = st.granular_temperature[p];
-      const auto k = closures::evaluate(s.kinetic_theory, mat, es, theta);
+      const auto g = closures::radial_distribution_with_slope(s.kinetic_theory.radial_distribution, es, mat.max_packing);
+      const auto k = closures::evaluate(s.kinetic_theory, mat, es, theta, g.g0);
       const double pf = s.frictional_pressure(s.frictional, es, mat.max_packing);
       const auto d = strain_rate(st, c, p);
       const double mu_f = pf > 0.0 ? closures::schaeffer_frictional_viscosity(
@@ -367,12 +368,23 @@ struct TwoFluidSolver::Impl {
       bulk_visc[p] = std::min(k.bulk_viscosity, s.max_solids_viscosity);
       conductivity[p] = k.conductivity;
       div_v[p] = d.trace();
-      // d(p_s + p_f)/d eps_s at fixed Theta, for the solids-fraction correction.
+      // d(p_s + p_f)/d eps_s at fixed Theta, for the solids-fraction correction: a central
+      // difference, with g0 at its ends from g0 and its analytic slope here (the difference of
+      // g0 over the interval to O(delta^3), without two more evaluations of g0)
       const double delta = 1.0e-6;
       const double lo = std::max(es - delta, 0.0);
       const double hi = std::min(es + delta, mat.max_packing * (1.0 - 1.0e-7));
-      pressure_slope[p] = hi > lo ? std::max((total_solids_pressure(hi, theta) - total_solids_pressure(lo, theta)) / (hi - lo), 0.0)
-                                  : 0.0;
+      const auto total_pressure = [&](double x) {
+        return s.kinetic_theory.solids_pressure(mat, x, std::max(theta, 0.0), g.g0 + g.slope * (x - es)) +
+               s.frictional_pressure(s.frictional, x, mat.max_packing);
+      };
+      // where g0 clamps within the interval (at packing), g0 itself at both ends
+      const bool linear = hi < g.smooth_below;
+      pressure_slope[p] =
+          hi > lo ? std::max(linear ? (total_pressure(hi) - total_pressure(lo)) / (hi - lo)
+                                    : (total_solids_pressure(hi, theta) - total_solids_pressure(lo, theta)) / (hi - lo),
+                             0.0)
+                  : 0.0;
     });
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
@@ -902,7 +914,16 @@ struct TwoFluidSolver::Impl {
       const double tr = d.trace();
       // production sigma_s : grad v = -p_s tr D + 2 mu D:D + (lambda - 2/3 mu) (tr D)^2; the kinetic
       // pressure (proportional to Theta) implicit when it removes energy (expansion)
-      const auto k = closures::evaluate(s.kinetic_theory, mat, es, theta);
+      // the closures of the production and dissipation terms (closures::evaluate without the
+      // conductivity, which comes from update_closures)
+      const auto& kt = s.kinetic_theory;
+      struct {
+        double g0, pressure, shear_viscosity, bulk_viscosity;
+      } k;
+      k.g0 = kt.radial_distribution(es, mat.max_packing);
+      k.pressure = kt.solids_pressure(mat, es, theta, k.g0);
+      k.bulk_viscosity = kt.bulk_viscosity(mat, es, theta, k.g0);
+      k.shear_viscosity = kt.shear_viscosity(mat, es, theta, k.g0);
       const double viscous = 2.0 * k.shear_viscosity * d.double_dot() + (k.bulk_viscosity - 2.0 / 3.0 * k.shear_viscosity) * tr * tr;
       b += V * std::max(viscous, 0.0);
       const double p1 = k.pressure / theta;
@@ -964,7 +985,10 @@ struct TwoFluidSolver::Impl {
     }
   }
 
-  void check_finite(const TwoFluidState& st) const {
+  // The fields check_finite() checks: each after the solve that changed it.
+  enum FieldCheck : unsigned { check_fraction = 1, check_pressure = 2, check_temperature = 4, check_velocities = 8, check_all = 15 };
+
+  void check_finite(const TwoFluidState& st, unsigned which = check_all) const {
     auto check_cells = [&](const std::vector<double>& v, const char* what) {
       const std::size_t i = first_failure(v.size(), [&](std::size_t c) { return finite(v[c]); });
       if (i == v.size()) return;
@@ -973,9 +997,10 @@ struct TwoFluidSolver::Impl {
       const int kk = static_cast<int>(i / (static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1])));
       throw StepFailure{what, cell_name({ii, jj, kk}), v[i]};
     };
-    check_cells(st.solids_fraction, "solids fraction");
-    check_cells(st.pressure, "gas pressure");
-    check_cells(st.granular_temperature, "granular temperature");
+    if (which & check_fraction) check_cells(st.solids_fraction, "solids fraction");
+    if (which & check_pressure) check_cells(st.pressure, "gas pressure");
+    if (which & check_temperature) check_cells(st.granular_temperature, "granular temperature");
+    if (!(which & check_velocities)) return;
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
       const auto& gas = st.gas_velocity[sa];
@@ -1029,7 +1054,7 @@ struct TwoFluidSolver::Impl {
       double m = 0.0;
       change = solve_solids_fraction(old, st, m);
       moved += m;
-      check_finite(st);
+      check_finite(st, check_fraction | check_velocities);  // pressure and Theta checked above
       residual = continuity_residual(st);
       r.outer_iterations = it;
       // Converged: the iterate stopped changing and the mixture continuity holds. A one-pass step
@@ -1049,7 +1074,7 @@ struct TwoFluidSolver::Impl {
                             : fmt::format("outer iterations (change of eps_s {:.3g}, continuity residual {:.3g})", change, residual),
                         "the whole grid", s.max_outer_iterations == 1 ? residual : change};
     granular_temperature(old, st);
-    check_finite(st);
+    check_finite(st, check_temperature);  // the rest checked after the last pass
     r.solids_fraction_change = change;
     r.continuity_residual = residual;
     r.redistributed_solids = moved;

@@ -1,9 +1,10 @@
 // Radial distribution functions: dilute limit, divergence at packing, the hard-sphere virial series,
-// and a value at a stated point.
+// a value at a stated point, and the analytic slopes.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "closures/radial_distribution.hpp"
 #include "core/error.hpp"
@@ -91,6 +92,35 @@ TEST(RadialDistribution, ValuesAtAStatedPoint) {
   EXPECT_NEAR(ma_ahmadi_g0(0.4, max_packing), 3.642144, 2e-6);
   EXPECT_NEAR(carnahan_starling_g0(0.4, max_packing), 0.8 / 0.216, 1e-12);
   EXPECT_NEAR(sinclair_jackson_g0(0.4, max_packing), 6.895980, 2e-6);
+}
+
+// The analytic slopes against Richardson-extrapolated central differences of the functions
+// themselves (error O(h^4)), with g0 the function's own value bit for bit, zero slope where the
+// function clamps, and a difference quotient for a function the slope code does not know.
+double g0_of_mfix(double a, double m) { return ma_ahmadi_mfix_g0(a, m); }  // same values, unknown pointer
+
+TEST(RadialDistribution, SlopesAreTheDerivativesOfTheFunctions) {
+  const std::vector<RadialDistributionFn> functions{&ma_ahmadi_g0, &ma_ahmadi_mfix_g0, &carnahan_starling_g0, &sinclair_jackson_g0};
+  for (RadialDistributionFn fn : functions)
+    for (double a : {0.001, 0.05, 0.2, 0.4, 0.55, 0.6, 0.63}) {
+      const auto d = [&](double h) { return (fn(a + h, max_packing) - fn(a - h, max_packing)) / (2.0 * h); };
+      const double h = 1e-4 * std::min(a, max_packing - a);
+      const double reference = (4.0 * d(h / 2) - d(h)) / 3.0;
+      const RadialDistributionSlope s = radial_distribution_with_slope(fn, a, max_packing);
+      EXPECT_EQ(s.g0, fn(a, max_packing)) << a;
+      EXPECT_NEAR(s.slope, reference, 1e-7 * std::abs(reference)) << "a = " << a;
+      EXPECT_GT(s.smooth_below, 0.63);
+    }
+  // clamped: above the singularity and below zero
+  for (RadialDistributionFn fn : functions) {
+    EXPECT_EQ(radial_distribution_with_slope(fn, 0.7, max_packing).slope, 0.0);
+    EXPECT_EQ(radial_distribution_with_slope(fn, -0.1, max_packing).slope, 0.0);
+  }
+  // Carnahan-Starling at a = 0.4: (5/2 - a) / (1 - a)^4 = 2.1 / 0.1296
+  EXPECT_NEAR(radial_distribution_with_slope(&carnahan_starling_g0, 0.4, max_packing).slope, 2.1 / 0.1296, 1e-12);
+  const RadialDistributionSlope unknown = radial_distribution_with_slope(&g0_of_mfix, 0.4, max_packing);
+  EXPECT_EQ(unknown.smooth_below, 0.0);
+  EXPECT_NEAR(unknown.slope, radial_distribution_with_slope(&ma_ahmadi_mfix_g0, 0.4, max_packing).slope, 1e-4);
 }
 
 TEST(RadialDistribution, ChosenByName) {
