@@ -6,6 +6,11 @@
 #include <fmt/format.h>
 #include <optional>
 #include <string_view>
+#include <utility>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "core/background_task.hpp"
 #include "core/error.hpp"
@@ -101,6 +106,24 @@ TfmCase read_tfm_case(const config::Table& root) {
   return c;
 }
 
+namespace {
+
+// Work for a background thread, with the OpenMP loops inside it (the tracer advance, the mixing
+// analysis) on that thread alone: a team of its own would spin on the core the solver's thread
+// needs. On the two-core machine the paper bed took 73.9 s per simulated second with the default
+// thread count against 57.0 s with OMP_NUM_THREADS=1 (bench/results/tfm.md).
+template <class Work>
+std::function<void()> on_this_thread_only(Work work) {
+  return [work = std::move(work)]() mutable {
+#ifdef _OPENMP
+    omp_set_num_threads(1);  // this thread's own setting (an OpenMP ICV per thread)
+#endif
+    work();
+  };
+}
+
+}  // namespace
+
 TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const TfmRunControl& control) {
   TwoFluidSolver solver(tc.grid, tc.settings);
   TfmRunResult result;
@@ -175,7 +198,7 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
         tracer_from = std::move(loop.at_tracer_start);
         tracer_to = state;
         const StaggeredVelocityView from = solver.solids_view(tracer_from), to = solver.solids_view(tracer_to);
-        worker->run([&tracers, from, to, &tc, interval] { advance(tracers, from, to, tc.tracer_options, interval); });
+        worker->run(on_this_thread_only([&tracers, from, to, &tc, interval] { advance(tracers, from, to, tc.tracer_options, interval); }));
       } else {
         if (worker) worker->wait();
         advance(tracers, solver.solids_view(loop.at_tracer_start), solver.solids_view(state), tc.tracer_options, interval);
@@ -192,7 +215,8 @@ TfmRunResult run_tfm(const TfmCase& tc, const TfmObservers& observers, const Tfm
       if (observers.snapshot && !tracers.ids.empty()) {
         mixing::Snapshot snapshot = to_snapshot(tracers, solver.solids_view(state), state.time, d);
         if (output)
-          output->run([&observers, snapshot = std::move(snapshot), step = loop.steps] { observers.snapshot(snapshot, step); });
+          output->run(on_this_thread_only(
+              [&observers, snapshot = std::move(snapshot), step = loop.steps] { observers.snapshot(snapshot, step); }));
         else
           observers.snapshot(snapshot, loop.steps);
       }
