@@ -6,7 +6,9 @@
 #
 # Usage: bash bench/tfm/paper_bed.sh [binary ...]     (default: build/release/bin/bedmix)
 # Environment:
-#   SIM_TIME=0.1     simulated time of each run, s (5,000 steps)
+#   SIM_TIME=1       simulated time of each run, s (50,000 steps: the target's own measure; a
+#                    0.1 s run carries the run's start and its end, the final fits and plots,
+#                    ten times over and reads ~10 % high)
 #   REPEAT=1         runs per binary
 #   THREADS="1"      OMP_NUM_THREADS values to run each binary with (the tracers' threads)
 #   EXTRA=""         further arguments for every run, e.g. EXTRA="--set numerics.threads=2" for
@@ -19,7 +21,7 @@ set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 ROOT=$(cd "$HERE/../.." && pwd)
-SIM_TIME=${SIM_TIME:-0.1}
+SIM_TIME=${SIM_TIME:-1}
 REPEAT=${REPEAT:-1}
 THREADS=${THREADS:-"1"}
 EXTRA=${EXTRA:-}
