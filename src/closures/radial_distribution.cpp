@@ -8,7 +8,7 @@ namespace {
 
 RadialDistributionSlope ma_ahmadi_with_slope(double a, double second_coefficient) {
   const double hi = radial_distribution_cap * ma_ahmadi_packing;
-  const bool clamped = !(a > 0.0 && a < hi);
+  const bool clamped = !(a >= 0.0 && a < hi);
   a = std::clamp(a, 0.0, hi);
   const double numerator = 1.0 + 2.5 * a + second_coefficient * a * a + 4.515439 * a * a * a;
   const double r = a / ma_ahmadi_packing;
@@ -53,7 +53,7 @@ RadialDistributionSlope radial_distribution_with_slope(RadialDistributionFn fn, 
   if (fn == &ma_ahmadi_mfix_g0) return ma_ahmadi_with_slope(a, 4.5094);
   if (fn == &carnahan_starling_g0) {
     const double hi = std::min(max_packing, radial_distribution_cap);
-    const bool clamped = !(a > 0.0 && a < hi);
+    const bool clamped = !(a >= 0.0 && a < hi);
     a = std::clamp(a, 0.0, hi);
     const double gas = 1.0 - a;
     // g0 = (1 - a/2) / (1 - a)^3: g0' = (5/2 - a) / (1 - a)^4
@@ -61,7 +61,7 @@ RadialDistributionSlope radial_distribution_with_slope(RadialDistributionFn fn, 
   }
   if (fn == &sinclair_jackson_g0) {
     const double hi = radial_distribution_cap * max_packing;
-    const bool clamped = !(a > 0.0 && a < hi);
+    const bool clamped = !(a >= 0.0 && a < hi);
     a = std::clamp(a, 0.0, hi);
     const double c = std::cbrt(a / max_packing);
     const double g0 = 1.0 / (1.0 - c);

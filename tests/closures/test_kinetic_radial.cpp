@@ -116,6 +116,9 @@ TEST(RadialDistribution, SlopesAreTheDerivativesOfTheFunctions) {
     EXPECT_EQ(radial_distribution_with_slope(fn, 0.7, max_packing).slope, 0.0);
     EXPECT_EQ(radial_distribution_with_slope(fn, -0.1, max_packing).slope, 0.0);
   }
+  // at a = 0 the fits' slopes are their first Taylor coefficient, 5/2 (Ma-Ahmadi, Carnahan-Starling)
+  EXPECT_DOUBLE_EQ(radial_distribution_with_slope(&ma_ahmadi_g0, 0.0, max_packing).slope, 2.5);
+  EXPECT_DOUBLE_EQ(radial_distribution_with_slope(&carnahan_starling_g0, 0.0, max_packing).slope, 2.5);
   // Carnahan-Starling at a = 0.4: (5/2 - a) / (1 - a)^4 = 2.1 / 0.1296
   EXPECT_NEAR(radial_distribution_with_slope(&carnahan_starling_g0, 0.4, max_packing).slope, 2.1 / 0.1296, 1e-12);
   const RadialDistributionSlope unknown = radial_distribution_with_slope(&g0_of_mfix, 0.4, max_packing);
