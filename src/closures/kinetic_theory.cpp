@@ -94,12 +94,17 @@ SolidsStress evaluate(const KineticTheoryClosures& c, const GranularMaterial& m,
   return evaluate(c, m, a, theta, c.radial_distribution(a, m.max_packing));
 }
 
-SolidsStress evaluate(const KineticTheoryClosures& c, const GranularMaterial& m, double a, double theta, double g0) {
+SolidsStress evaluate_stress(const KineticTheoryClosures& c, const GranularMaterial& m, double a, double theta, double g0) {
   SolidsStress s;
   s.g0 = g0;
   s.pressure = c.solids_pressure(m, a, theta, s.g0);
   s.bulk_viscosity = c.bulk_viscosity(m, a, theta, s.g0);
   s.shear_viscosity = c.shear_viscosity(m, a, theta, s.g0);
+  return s;
+}
+
+SolidsStress evaluate(const KineticTheoryClosures& c, const GranularMaterial& m, double a, double theta, double g0) {
+  SolidsStress s = evaluate_stress(c, m, a, theta, g0);
   s.conductivity = c.conductivity(m, a, theta, s.g0);
   return s;
 }

@@ -148,6 +148,10 @@ SolidsStress evaluate(const KineticTheoryClosures& closures, const GranularMater
 /// The same with g0 given (closures.radial_distribution's value at this solids fraction).
 SolidsStress evaluate(const KineticTheoryClosures& closures, const GranularMaterial& material,
                       double solids_fraction, double granular_temperature, double g0);
+/// The stress closures only (g0, pressure, viscosities; conductivity left at zero), for a caller
+/// that takes the conductivity from elsewhere.
+SolidsStress evaluate_stress(const KineticTheoryClosures& closures, const GranularMaterial& material,
+                             double solids_fraction, double granular_temperature, double g0);
 
 /// d Theta/dt of eq. (11) in a homogeneous state (no mean flow, no gradients): only dissipation and
 /// drag damping remain, (3/2) a rho_s dTheta/dt = -gamma - 3 beta Theta. `beta` in kg m-3 s-1.

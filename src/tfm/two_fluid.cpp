@@ -292,8 +292,8 @@ struct TwoFluidSolver::Impl {
   bool inlet_face(int a, const Index3& f) const { return a == 2 && along(f, a) == 0; }
 
   // --- closures per cell ---
-  double total_solids_pressure(double es, double theta) const {
-    const double g = s.kinetic_theory.radial_distribution(es, s.solids.max_packing);
+  // p_s + p_f at (eps_s, Theta) with the radial distribution value g (of eps_s)
+  double total_solids_pressure(double es, double theta, double g) const {
     return s.kinetic_theory.solids_pressure(s.solids, es, std::max(theta, 0.0), g) +
            s.frictional_pressure(s.frictional, es, s.solids.max_packing);
   }
@@ -374,17 +374,13 @@ struct TwoFluidSolver::Impl {
       const double delta = 1.0e-6;
       const double lo = std::max(es - delta, 0.0);
       const double hi = std::min(es + delta, mat.max_packing * (1.0 - 1.0e-7));
-      const auto total_pressure = [&](double x) {
-        return s.kinetic_theory.solids_pressure(mat, x, std::max(theta, 0.0), g.g0 + g.slope * (x - es)) +
-               s.frictional_pressure(s.frictional, x, mat.max_packing);
-      };
-      // where g0 clamps within the interval (at packing), g0 itself at both ends
+      // (where g0 clamps within the interval, at packing, g0 itself at both ends)
       const bool linear = hi < g.smooth_below;
-      pressure_slope[p] =
-          hi > lo ? std::max(linear ? (total_pressure(hi) - total_pressure(lo)) / (hi - lo)
-                                    : (total_solids_pressure(hi, theta) - total_solids_pressure(lo, theta)) / (hi - lo),
-                             0.0)
-                  : 0.0;
+      const auto total_pressure = [&](double x) {
+        return total_solids_pressure(
+            x, theta, linear ? g.g0 + g.slope * (x - es) : s.kinetic_theory.radial_distribution(x, mat.max_packing));
+      };
+      pressure_slope[p] = hi > lo ? std::max((total_pressure(hi) - total_pressure(lo)) / (hi - lo), 0.0) : 0.0;
     });
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
@@ -914,16 +910,10 @@ struct TwoFluidSolver::Impl {
       const double tr = d.trace();
       // production sigma_s : grad v = -p_s tr D + 2 mu D:D + (lambda - 2/3 mu) (tr D)^2; the kinetic
       // pressure (proportional to Theta) implicit when it removes energy (expansion)
-      // the closures of the production and dissipation terms (closures::evaluate without the
-      // conductivity, which comes from update_closures)
-      const auto& kt = s.kinetic_theory;
-      struct {
-        double g0, pressure, shear_viscosity, bulk_viscosity;
-      } k;
-      k.g0 = kt.radial_distribution(es, mat.max_packing);
-      k.pressure = kt.solids_pressure(mat, es, theta, k.g0);
-      k.bulk_viscosity = kt.bulk_viscosity(mat, es, theta, k.g0);
-      k.shear_viscosity = kt.shear_viscosity(mat, es, theta, k.g0);
+      // the closures of the production and dissipation terms (the conductivity comes from
+      // update_closures)
+      const auto k = closures::evaluate_stress(s.kinetic_theory, mat, es, theta,
+                                               s.kinetic_theory.radial_distribution(es, mat.max_packing));
       const double viscous = 2.0 * k.shear_viscosity * d.double_dot() + (k.bulk_viscosity - 2.0 / 3.0 * k.shear_viscosity) * tr * tr;
       b += V * std::max(viscous, 0.0);
       const double p1 = k.pressure / theta;

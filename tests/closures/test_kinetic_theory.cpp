@@ -104,6 +104,13 @@ TEST(KineticTheory, PresetsAreCompleteAndChosenByName) {
     EXPECT_GT(s.shear_viscosity, 0.0);
     EXPECT_GT(s.conductivity, 0.0);
     EXPECT_GT(s.bulk_viscosity, 0.0);
+    // the stress-only evaluation: the same numbers, no conductivity
+    const SolidsStress t = evaluate_stress(c, paper_solids, 0.3, 0.01, s.g0);
+    EXPECT_EQ(t.g0, s.g0);
+    EXPECT_EQ(t.pressure, s.pressure);
+    EXPECT_EQ(t.shear_viscosity, s.shear_viscosity);
+    EXPECT_EQ(t.bulk_viscosity, s.bulk_viscosity);
+    EXPECT_EQ(t.conductivity, 0.0);
   }
   EXPECT_EQ(kinetic_theory_preset("ma_ahmadi_gidaspow").radial_distribution, &ma_ahmadi_g0);
   EXPECT_EQ(kinetic_theory_preset("gidaspow").dissipation, &lun_dissipation);
