@@ -186,18 +186,26 @@ void Solver::step(double dt) { run_steps(dt, 1); }
 double Solver::integrate_blocks(double dt) {
   auto& p = particles_;
   const Vec3 g = settings_.gravity;
-  const bool verlet = settings_.integrator == Integrator::velocity_verlet;
+  const Integrator scheme = settings_.integrator;
   double max_move2 = 0.0;
   const int team = omp_get_num_threads();
   for (int b = omp_get_thread_num(); b < threads_; b += team) {
     const std::uint32_t begin = row_begin_[static_cast<std::size_t>(b)];
     const std::uint32_t end = row_begin_[static_cast<std::size_t>(b) + 1];
-    if (!verlet) {
+    if (scheme == Integrator::symplectic_euler) {
       for (std::uint32_t i = begin; i < end; ++i) {
         // One division per particle and quantity, not per component (a division costs several
         // multiplications; the results differ from a per-component quotient in the last bit).
         p.v[i] += dt * ((p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
         p.omega[i] += (dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
+        p.x[i] += dt * p.v[i];
+        max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
+      }
+    } else if (scheme == Integrator::velocity_verlet_half_step) {
+      // The opening half kick and the drift; the forces then see the half-step velocities.
+      for (std::uint32_t i = begin; i < end; ++i) {
+        p.v[i] += (0.5 * dt) * ((p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
+        p.omega[i] += (0.5 * dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
         p.x[i] += dt * p.v[i];
         max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
       }
@@ -233,7 +241,7 @@ int Solver::run_steps(double dt, int count) {
   }
   ensure_forces();
   const double limit2 = 0.25 * skin_ * skin_;
-  const double kick_dt = settings_.integrator == Integrator::velocity_verlet ? dt : 0.0;
+  const double kick_dt = settings_.integrator == Integrator::symplectic_euler ? 0.0 : dt;
   team_slots_.resize(static_cast<std::size_t>(threads_));
   int integrated = 0;  // steps whose first half was done
   int completed = 0;   // steps whose forces were computed
@@ -498,11 +506,13 @@ void Solver::compute_forces(double drift_dt, double kick_dt) {
   if (too_many) throw_too_many_walls(time_);
 }
 
-// The force pass of the calling thread's blocks, for the case's kernel.
+// The force pass of the calling thread's blocks, for the case's kernel (separate drift
+// velocities only for velocity_verlet: the other two schemes' forces see the velocities the
+// positions moved with).
 bool Solver::force_blocks(double drift_dt, double kick_dt) {
-  const bool verlet = settings_.integrator == Integrator::velocity_verlet;
+  const bool separate_drift = settings_.integrator == Integrator::velocity_verlet;
   const bool periodic = settings_.domain.periodic[0] || settings_.domain.periodic[1] || settings_.domain.periodic[2];
-  if (verlet) {
+  if (separate_drift) {
     if (uniform_mass_) return periodic ? force_kernel<true, true, true>(drift_dt, kick_dt) : force_kernel<true, true, false>(drift_dt, kick_dt);
     return periodic ? force_kernel<true, false, true>(drift_dt, kick_dt) : force_kernel<true, false, false>(drift_dt, kick_dt);
   }
@@ -703,10 +713,13 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
       }
       for (std::uint32_t q = near_wall_begin_[t]; q < near_wall_begin_[t + 1]; ++q)
         too_many = add_wall_forces(near_wall_[q], drift_dt, uniform_mass ? &wall_eta : nullptr) || too_many;
-      if (kick_dt > 0.0) {  // velocity Verlet: the closing half kick
+      if (kick_dt > 0.0) {  // velocity Verlet (either kind): the closing half kick
+        // from the half-step velocities (velocity_verlet_half_step: the ones the forces saw)
+        const Vec3* v_from = separate_drift ? v_half_.data() : p.v.data();
+        const Vec3* omega_from = separate_drift ? omega_half_.data() : p.omega.data();
         for (std::uint32_t i = begin; i < end; ++i) {
-          p.v[i] = v_half_[i] + (0.5 * kick_dt) * ((force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
-          p.omega[i] = omega_half_[i] + (0.5 * kick_dt / p.inertia[i]) * (torque[i] + p.external_torque[i]);
+          p.v[i] = v_from[i] + (0.5 * kick_dt) * ((force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
+          p.omega[i] = omega_from[i] + (0.5 * kick_dt / p.inertia[i]) * (torque[i] + p.external_torque[i]);
         }
       }
     }

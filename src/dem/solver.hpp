@@ -27,10 +27,14 @@ namespace bedmix::dem {
 enum class Integrator {
   symplectic_euler,  ///< first order: v += a dt, then x += v dt (the scheme of the paper's DPM)
   velocity_verlet,   ///< second order: half kick, drift, force, half kick
+  /// Half kick, drift, forces at the half-step velocities, half kick: the scheme of LAMMPS' fix
+  /// nve/sphere with gran/hooke/history. Second order for the springs, first order in the dashpots.
+  velocity_verlet_half_step,
 };
-inline constexpr std::array<Named<Integrator>, 2> integrators{{
+inline constexpr std::array<Named<Integrator>, 3> integrators{{
     {"symplectic_euler", Integrator::symplectic_euler},
     {"velocity_verlet", Integrator::velocity_verlet},
+    {"velocity_verlet_half_step", Integrator::velocity_verlet_half_step},
 }};
 
 struct SolverSettings {

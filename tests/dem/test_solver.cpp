@@ -212,7 +212,7 @@ TEST(Solver, ThreadBlocksAgreeOnADenseContactNetwork) {
 // A chunk runs the contact law on every entry (dense) or on its compressed touching entries; the
 // two must give the same dynamics. A dense frictional lattice with random velocities (touching
 // and non-touching pairs, walls), every other particle 1.5x heavier (the per-pair damping path),
-// both integrators, 200 steps: all dense against all compressed, positions to round-off (the two
+// every integrator, 200 steps: all dense against all compressed, positions to round-off (the two
 // loops may contract floating-point operations differently).
 TEST(Solver, DenseAndCompressedChunksGiveTheSameDynamics) {
   ParticleStore initial = dense_lattice(17);
@@ -220,7 +220,7 @@ TEST(Solver, DenseAndCompressedChunksGiveTheSameDynamics) {
     initial.mass[i] *= 1.5;
     initial.inertia[i] *= 1.5;
   }
-  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet}) {
+  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet, Integrator::velocity_verlet_half_step}) {
     std::size_t contacts = 0;
     auto run = [&](double fraction) {
       SolverSettings s = dense_lattice_settings();
@@ -277,7 +277,7 @@ TEST(Solver, RowLongerThanAForceChunkGivesEachContactItsSpringForce) {
 
 // advance() runs its sub-steps in one parallel region until a list build is due, the build and
 // that step's forces outside it: the same bits as as many single steps, with builds falling inside
-// the sub-steps, for both integrators on one and two threads.
+// the sub-steps, for every integrator on one and two threads.
 TEST(Solver, AdvanceGivesTheSameBitsAsItsSubSteps) {
   const ParticleStore initial = random_bed(2000, {{0.0, 0.0, 0.0}, {0.01, 0.01, 0.04}}, 9, false);
   SolverSettings s = bed_settings();
@@ -285,7 +285,7 @@ TEST(Solver, AdvanceGivesTheSameBitsAsItsSubSteps) {
   s.skin = 2e-5;  // builds every few steps
   const double dt = std::ldexp(1.0, -16);  // 5 dt / 5 == dt exactly
   const int saved = omp_get_max_threads();
-  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet}) {
+  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet, Integrator::velocity_verlet_half_step}) {
     for (int threads : {1, 2}) {
       omp_set_num_threads(threads);
       s.integrator = integrator;

@@ -1,6 +1,6 @@
 // Single contacts against analytic answers (after MFiX DEM01-07 and LAMMPS' granular tests):
 // free fall and bounce, head-on collision, oblique wall impacts (Walton's analysis), a resting
-// stack, energy conservation, and the measured order of both integrators.
+// stack, energy conservation, and the measured order of each integrator.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,11 +35,11 @@ double damped_frequency(double k, double e, double m) {
   return std::sqrt(k / m - eta * eta / (4.0 * m * m));
 }
 
-class BothIntegrators : public ::testing::TestWithParam<Integrator> {};
+class EachIntegrator : public ::testing::TestWithParam<Integrator> {};
 
-// Free fall is exact for velocity Verlet and first order for symplectic Euler; the apex after the
+// Free fall is exact for both velocity Verlets and first order for symplectic Euler; the apex after the
 // bounce is e_n^2 times the drop height (stiff spring: gravity during the contact is negligible).
-TEST_P(BothIntegrators, FreeFallAndBounceHeight) {
+TEST_P(EachIntegrator, FreeFallAndBounceHeight) {
   SolverSettings s = open_settings(GetParam());
   s.domain.periodic = {true, true, false};  // floor at z = -0.05
   s.gravity = {0.0, 0.0, -9.81};
@@ -59,7 +59,7 @@ TEST_P(BothIntegrators, FreeFallAndBounceHeight) {
   const double t = solver.time();
   const double z = solver.particles().x[0].z;
   const double exact = z0 - 0.5 * 9.81 * t * t;
-  if (GetParam() == Integrator::velocity_verlet) {
+  if (GetParam() != Integrator::symplectic_euler) {
     EXPECT_NEAR(z, exact, 1e-12);
   } else {
     // z_n = z0 - g dt^2 n (n + 1) / 2: the first-order error g t dt / 2
@@ -84,7 +84,7 @@ TEST_P(BothIntegrators, FreeFallAndBounceHeight) {
 }
 
 // Two equal spheres head on: measured e_n within 0.5 %, contact time within 1 % of pi / omega.
-TEST_P(BothIntegrators, HeadOnCollisionRestitutionAndContactTime) {
+TEST_P(EachIntegrator, HeadOnCollisionRestitutionAndContactTime) {
   for (double e : {0.97, 0.7, 0.3}) {
     for (double size_ratio : {1.0, 2.0}) {
       SolverSettings s = open_settings(GetParam());
@@ -129,7 +129,7 @@ TEST_P(BothIntegrators, HeadOnCollisionRestitutionAndContactTime) {
 // normal speed of the contact point, a solid sphere slides throughout when
 // psi > psi* = (7/2) mu (1 + e_n) / (1 + e_t), leaving with v_t' = v_t0 - (7/2) mu (1 + e_n) v_n0;
 // below psi* it sticks and leaves with v_t' = -e_t v_t0 (the tangential spring reverses it).
-TEST_P(BothIntegrators, ObliqueWallImpactSlidingAndSticking) {
+TEST_P(EachIntegrator, ObliqueWallImpactSlidingAndSticking) {
   const double e_n = 0.9, e_t = 0.5, mu = 0.3;
   const double psi_star = 3.5 * mu * (1.0 + e_n) / (1.0 + e_t);
   std::printf("psi* = %.4f\n   psi    v_t'/v_n0 measured   Walton   v_n'/v_n0\n", psi_star);
@@ -166,7 +166,7 @@ TEST_P(BothIntegrators, ObliqueWallImpactSlidingAndSticking) {
 
 // A column of five spheres at rest on the floor: each overlap carries the weight above it,
 // delta = (weight above) / k_n.
-TEST_P(BothIntegrators, RestingStackOverlapsCarryTheWeight) {
+TEST_P(EachIntegrator, RestingStackOverlapsCarryTheWeight) {
   SolverSettings s = open_settings(GetParam());
   s.domain.periodic = {true, true, false};
   s.gravity = {0.0, 0.0, -9.81};
@@ -193,81 +193,93 @@ TEST_P(BothIntegrators, RestingStackOverlapsCarryTheWeight) {
   EXPECT_EQ(solver.contact_count(), static_cast<std::size_t>(count));
 }
 
-// e_n = 1 and no friction: velocity Verlet keeps the total energy of a colliding gas in a walled
-// box; relative drift below 1e-6 over 1e5 steps. The spring's stiffness jumps from 0 to k_n at the
-// first touch, and where the touch falls between two steps leaves an energy error of order
-// (omega dt)^2 of the pair's energy, of either sign; that random walk (not a secular drift) stays
-// below 1e-6 at dt = t_c / 1000 (at t_c / 50 it reaches ~1e-4; see docs/dem.md).
+// e_n = 1 and no friction: both velocity Verlets (without dashpots they are the same scheme) keep
+// the total energy of a colliding gas in a walled box; relative drift below 1e-6 over 1e5 steps.
+// The spring's stiffness jumps from 0 to k_n at the first touch, and where the touch falls between
+// two steps leaves an energy error of order (omega dt)^2 of the pair's energy, of either sign;
+// that random walk (not a secular drift) stays below 1e-6 at dt = t_c / 1000 (at t_c / 50 it
+// reaches ~1e-4; see docs/dem.md).
 TEST(DemEnergy, ElasticFrictionlessGasConservesEnergyWithVelocityVerlet) {
-  SolverSettings s = open_settings(Integrator::velocity_verlet);
-  s.domain.box = {{0.0, 0.0, 0.0}, {0.008, 0.008, 0.008}};
-  s.domain.periodic = {false, false, false};
-  s.particle_contact = {7.0, 1.0, 1.0, 0.0};
-  s.wall_contact = {7.0, 1.0, 1.0, 0.0};
-  ParticleStore p;
-  Rng rng(7);
-  int id = 0;
-  for (int ix = 0; ix < 4; ++ix)
-    for (int iy = 0; iy < 4; ++iy)
-      for (int iz = 0; iz < 4; ++iz)
-        p.add_sphere(id++, 0, {0.001 + 0.002 * ix, 0.001 + 0.002 * iy, 0.001 + 0.002 * iz},
-                     {rng.normal(0.0, 0.05), rng.normal(0.0, 0.05), rng.normal(0.0, 0.05)}, diameter, density);
-  Solver solver(s, std::move(p));
-  const double dt = solver.contact_time() / 1000.0;
-  const double e0 = solver.energies().total();
-  double worst = 0.0;
-  for (int n = 1; n <= 100000; ++n) {
-    solver.step(dt);
-    if (n % 1000 == 0) worst = std::max(worst, std::fabs(solver.energies().total() - e0) / e0);
-  }
-  const double drift = std::fabs(solver.energies().total() - e0) / e0;
-  std::printf("energy: relative change after 1e5 steps %.3e (largest sampled %.3e), %lld list builds\n", drift, worst,
-              solver.rebuild_count());
-  EXPECT_LT(drift, 1e-6);
-  EXPECT_LT(worst, 1e-6);
-}
-
-// The measured order of both integrators on a harmonic contact: a sphere resting on the floor,
-// released from 1.5 times its equilibrium overlap, oscillates (damped, e_n = 0.5) without losing
-// contact; the analytic solution is a damped harmonic oscillator.
-TEST(DemIntegrators, MeasuredConvergenceOrder) {
-  const double k = 7.0, e = 0.5, g = 9.81, t_end = 3e-3;
-  const double m = particle_mass;
-  const double eta = damping_factor(e) * std::sqrt(m * k);
-  const double gamma = eta / (2.0 * m);
-  const double omega0 = std::sqrt(k / m);
-  const double omega_d = std::sqrt(omega0 * omega0 - gamma * gamma);
-  const double overlap_eq = m * g / k;
-  const double u0 = 0.5 * overlap_eq;
-  const double u_end = u0 * std::exp(-gamma * t_end) * (std::cos(omega_d * t_end) + gamma / omega_d * std::sin(omega_d * t_end));
-  const double z_exact = 0.5 * diameter - overlap_eq - u_end;
-  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet}) {
-    std::vector<double> errors;
-    for (int steps : {250, 500, 1000, 2000, 4000}) {
-      SolverSettings s = open_settings(integrator);
-      s.domain.box = {{-0.01, -0.01, 0.0}, {0.01, 0.01, 0.01}};
-      s.domain.periodic = {true, true, false};
-      s.gravity = {0.0, 0.0, -g};
-      s.wall_contact = {k, e, 0.5, 0.0};
-      ParticleStore p;
-      p.add_sphere(1, 0, {0.0, 0.0, 0.5 * diameter - 1.5 * overlap_eq}, {}, diameter, density);
-      Solver solver(s, std::move(p));
-      const double dt = t_end / steps;
-      for (int n = 0; n < steps; ++n) solver.step(dt);
-      errors.push_back(std::fabs(solver.particles().x[0].z - z_exact));
+  for (Integrator integrator : {Integrator::velocity_verlet, Integrator::velocity_verlet_half_step}) {
+    SolverSettings s = open_settings(integrator);
+    s.domain.box = {{0.0, 0.0, 0.0}, {0.008, 0.008, 0.008}};
+    s.domain.periodic = {false, false, false};
+    s.particle_contact = {7.0, 1.0, 1.0, 0.0};
+    s.wall_contact = {7.0, 1.0, 1.0, 0.0};
+    ParticleStore p;
+    Rng rng(7);
+    int id = 0;
+    for (int ix = 0; ix < 4; ++ix)
+      for (int iy = 0; iy < 4; ++iy)
+        for (int iz = 0; iz < 4; ++iz)
+          p.add_sphere(id++, 0, {0.001 + 0.002 * ix, 0.001 + 0.002 * iy, 0.001 + 0.002 * iz},
+                       {rng.normal(0.0, 0.05), rng.normal(0.0, 0.05), rng.normal(0.0, 0.05)}, diameter, density);
+    Solver solver(s, std::move(p));
+    const double dt = solver.contact_time() / 1000.0;
+    const double e0 = solver.energies().total();
+    double worst = 0.0;
+    for (int n = 1; n <= 100000; ++n) {
+      solver.step(dt);
+      if (n % 1000 == 0) worst = std::max(worst, std::fabs(solver.energies().total() - e0) / e0);
     }
-    double order = 0.0;
-    for (std::size_t q = 1; q < errors.size(); ++q) order += std::log2(errors[q - 1] / errors[q]);
-    order /= static_cast<double>(errors.size() - 1);
-    const bool second = integrator == Integrator::velocity_verlet;
-    std::printf("%s: errors %.3e .. %.3e m, measured order %.3f\n", second ? "velocity_verlet" : "symplectic_euler",
-                errors.front(), errors.back(), order);
-    EXPECT_NEAR(order, second ? 2.0 : 1.0, 0.1);
+    const double drift = std::fabs(solver.energies().total() - e0) / e0;
+    std::printf("%s energy: relative change after 1e5 steps %.3e (largest sampled %.3e), %lld list builds\n",
+                std::string(name_of(integrators, integrator)).c_str(), drift, worst, solver.rebuild_count());
+    EXPECT_LT(drift, 1e-6);
+    EXPECT_LT(worst, 1e-6);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Dem, BothIntegrators,
-                         ::testing::Values(Integrator::symplectic_euler, Integrator::velocity_verlet));
+// The measured order of each integrator on a harmonic contact: a sphere resting on the floor,
+// released from 1.5 times its equilibrium overlap, oscillates without losing contact, damped
+// (e_n = 0.5) and undamped (e_n = 1); the analytic solution is a (damped) harmonic oscillator.
+// Expected: symplectic Euler first order; velocity Verlet second order with and without the
+// dashpot (it evaluates the dashpot at the predicted end-of-step velocity); the half-step velocity
+// Verlet (LAMMPS' fix nve/sphere) second order without the dashpot and first order with it, since
+// its dashpot force lags by half a step, an O(dt) error in the force.
+TEST(DemIntegrators, MeasuredConvergenceOrder) {
+  const double k = 7.0, g = 9.81, t_end = 3e-3;
+  const double m = particle_mass;
+  for (double e : {0.5, 1.0}) {
+    const double eta = damping_factor(e) * std::sqrt(m * k);
+    const double gamma = eta / (2.0 * m);
+    const double omega0 = std::sqrt(k / m);
+    const double omega_d = std::sqrt(omega0 * omega0 - gamma * gamma);
+    const double overlap_eq = m * g / k;
+    const double u0 = 0.5 * overlap_eq;
+    const double u_end =
+        u0 * std::exp(-gamma * t_end) * (std::cos(omega_d * t_end) + gamma / omega_d * std::sin(omega_d * t_end));
+    const double z_exact = 0.5 * diameter - overlap_eq - u_end;
+    for (const auto& [integrator, expected_order] :
+         {std::pair{Integrator::symplectic_euler, 1.0}, std::pair{Integrator::velocity_verlet, 2.0},
+          std::pair{Integrator::velocity_verlet_half_step, e < 1.0 ? 1.0 : 2.0}}) {
+      std::vector<double> errors;
+      for (int steps : {250, 500, 1000, 2000, 4000}) {
+        SolverSettings s = open_settings(integrator);
+        s.domain.box = {{-0.01, -0.01, 0.0}, {0.01, 0.01, 0.01}};
+        s.domain.periodic = {true, true, false};
+        s.gravity = {0.0, 0.0, -g};
+        s.wall_contact = {k, e, 0.5, 0.0};
+        ParticleStore p;
+        p.add_sphere(1, 0, {0.0, 0.0, 0.5 * diameter - 1.5 * overlap_eq}, {}, diameter, density);
+        Solver solver(s, std::move(p));
+        const double dt = t_end / steps;
+        for (int n = 0; n < steps; ++n) solver.step(dt);
+        errors.push_back(std::fabs(solver.particles().x[0].z - z_exact));
+      }
+      double order = 0.0;
+      for (std::size_t q = 1; q < errors.size(); ++q) order += std::log2(errors[q - 1] / errors[q]);
+      order /= static_cast<double>(errors.size() - 1);
+      std::printf("e_n %.1f, %s: errors %.3e .. %.3e m, measured order %.3f\n", e,
+                  std::string(name_of(integrators, integrator)).c_str(), errors.front(), errors.back(), order);
+      EXPECT_NEAR(order, expected_order, 0.1) << name_of(integrators, integrator) << ", e_n " << e;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Dem, EachIntegrator,
+                         ::testing::Values(Integrator::symplectic_euler, Integrator::velocity_verlet,
+                                           Integrator::velocity_verlet_half_step));
 
 }  // namespace
 }  // namespace bedmix::dem
