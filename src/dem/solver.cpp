@@ -670,16 +670,15 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
           }
         }
         for (std::uint32_t i = ia; i < ib; ++i) {
-          const double ri = radius[i];
           Vec3 fi{};
-          Vec3 ti{};
+          Vec3 arms{};  // the torque on i is r_i times their sum
           for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
             const std::uint32_t j = neighbours[k];
             const Vec3 fij = fo[k - k0];
             const Vec3 arm = ao[k - k0];
             const double rj = radius[j];
             fi += fij;
-            ti += ri * arm;
+            arms += arm;
             if (j < end) {
               force[j] -= fij;
               torque[j] += rj * arm;
@@ -689,7 +688,7 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
             }
           }
           force[i] += fi;
-          torque[i] += ti;
+          torque[i] += radius[i] * arms;
         }
       }
     }
