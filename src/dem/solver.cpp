@@ -180,49 +180,81 @@ inline double larger_move(double so_far, double m2) {
 
 void Solver::step(double dt) { run_steps(dt, 1); }
 
-// The first half of a step over the blocks of the calling thread of its team (the blocks of the
-// force pass, so that a thread keeps touching the same memory; outside a parallel region: all
-// blocks). Returns the largest squared move of those slots since the last build.
-double Solver::integrate_blocks(double dt) {
+// The end of one step and the start of the next for slots [begin, end): with `close`, velocity
+// Verlet's closing half kick (of either kind) with the forces just computed; with `open`, the
+// first half of the next step of dt (symplectic Euler: all of it but the forces). Both in one
+// pass, so that a step streams the particle arrays once. Returns the largest squared move since
+// the last build (0 without `open`).
+template <Integrator scheme, bool close, bool open>
+double Solver::close_and_open(std::uint32_t begin, std::uint32_t end, double kick_dt, double dt) {
   auto& p = particles_;
   const Vec3 g = settings_.gravity;
-  const Integrator scheme = settings_.integrator;
+  // velocity_verlet closes from its half-step velocities; the half-step variant's forces saw
+  // p.v itself
+  Vec3* v_from = scheme == Integrator::velocity_verlet ? v_half_.data() : p.v.data();
+  Vec3* omega_from = scheme == Integrator::velocity_verlet ? omega_half_.data() : p.omega.data();
+  double max_move2 = 0.0;
+  for (std::uint32_t i = begin; i < end; ++i) {
+    if constexpr (close && scheme != Integrator::symplectic_euler) {
+      p.v[i] = v_from[i] + (0.5 * kick_dt) * ((p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
+      p.omega[i] = omega_from[i] + (0.5 * kick_dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
+    }
+    if constexpr (!open) continue;
+    if constexpr (scheme == Integrator::symplectic_euler) {
+      // One division per particle and quantity, not per component (a division costs several
+      // multiplications; the results differ from a per-component quotient in the last bit).
+      p.v[i] += dt * ((p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
+      p.omega[i] += (dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
+      p.x[i] += dt * p.v[i];
+    } else if constexpr (scheme == Integrator::velocity_verlet_half_step) {
+      // The opening half kick and the drift; the forces then see the half-step velocities.
+      p.v[i] += (0.5 * dt) * ((p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
+      p.omega[i] += (0.5 * dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
+      p.x[i] += dt * p.v[i];
+    } else {
+      const Vec3 a = (p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g;
+      const Vec3 alpha = (p.torque[i] + p.external_torque[i]) * (1.0 / p.inertia[i]);
+      v_half_[i] = p.v[i] + (0.5 * dt) * a;
+      omega_half_[i] = p.omega[i] + (0.5 * dt) * alpha;
+      p.x[i] += dt * v_half_[i];
+      // Predicted full-step velocities for the velocity-dependent (damping) forces, so that the
+      // scheme stays second order with dashpots.
+      p.v[i] = v_half_[i] + (0.5 * dt) * a;
+      p.omega[i] = omega_half_[i] + (0.5 * dt) * alpha;
+    }
+    max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
+  }
+  return max_move2;
+}
+
+// close_and_open over the blocks of the calling thread of its team (the blocks of the force pass,
+// so that a thread keeps touching the same memory; outside a parallel region: all blocks).
+// kick_dt > 0 closes the step (velocity Verlet kinds), dt > 0 opens the next one.
+double Solver::close_and_open_blocks(double kick_dt, double dt) {
+  const auto run = [&]<Integrator scheme>(std::uint32_t begin, std::uint32_t end) {
+    if (kick_dt > 0.0 && dt > 0.0) return close_and_open<scheme, true, true>(begin, end, kick_dt, dt);
+    if (kick_dt > 0.0) return close_and_open<scheme, true, false>(begin, end, kick_dt, dt);
+    if (dt > 0.0) return close_and_open<scheme, false, true>(begin, end, kick_dt, dt);
+    return 0.0;
+  };
   double max_move2 = 0.0;
   const int team = omp_get_num_threads();
   for (int b = omp_get_thread_num(); b < threads_; b += team) {
     const std::uint32_t begin = row_begin_[static_cast<std::size_t>(b)];
     const std::uint32_t end = row_begin_[static_cast<std::size_t>(b) + 1];
-    if (scheme == Integrator::symplectic_euler) {
-      for (std::uint32_t i = begin; i < end; ++i) {
-        // One division per particle and quantity, not per component (a division costs several
-        // multiplications; the results differ from a per-component quotient in the last bit).
-        p.v[i] += dt * ((p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
-        p.omega[i] += (dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
-        p.x[i] += dt * p.v[i];
-        max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
-      }
-    } else if (scheme == Integrator::velocity_verlet_half_step) {
-      // The opening half kick and the drift; the forces then see the half-step velocities.
-      for (std::uint32_t i = begin; i < end; ++i) {
-        p.v[i] += (0.5 * dt) * ((p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
-        p.omega[i] += (0.5 * dt / p.inertia[i]) * (p.torque[i] + p.external_torque[i]);
-        p.x[i] += dt * p.v[i];
-        max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
-      }
-    } else {
-      for (std::uint32_t i = begin; i < end; ++i) {
-        const Vec3 a = (p.force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g;
-        const Vec3 alpha = (p.torque[i] + p.external_torque[i]) * (1.0 / p.inertia[i]);
-        v_half_[i] = p.v[i] + (0.5 * dt) * a;
-        omega_half_[i] = p.omega[i] + (0.5 * dt) * alpha;
-        p.x[i] += dt * v_half_[i];
-        // Predicted full-step velocities for the velocity-dependent (damping) forces, so that the
-        // scheme stays second order with dashpots.
-        p.v[i] = v_half_[i] + (0.5 * dt) * a;
-        p.omega[i] = omega_half_[i] + (0.5 * dt) * alpha;
-        max_move2 = larger_move(max_move2, norm2(p.x[i] - x_at_build_[i]));
-      }
+    double m2 = 0.0;
+    switch (settings_.integrator) {
+      case Integrator::symplectic_euler:
+        m2 = run.template operator()<Integrator::symplectic_euler>(begin, end);
+        break;
+      case Integrator::velocity_verlet:
+        m2 = run.template operator()<Integrator::velocity_verlet>(begin, end);
+        break;
+      case Integrator::velocity_verlet_half_step:
+        m2 = run.template operator()<Integrator::velocity_verlet_half_step>(begin, end);
+        break;
     }
+    max_move2 = std::max(max_move2, m2);  // larger_move made a NaN infinite
   }
   return max_move2;
 }
@@ -251,8 +283,9 @@ int Solver::run_steps(double dt, int count) {
     const int team = omp_get_num_threads();
     const auto me = static_cast<std::size_t>(omp_get_thread_num());
     bool mine = false;  // this thread's wall check of the last force pass
+    double opened = -1.0;  // >= 0: the step's first half was done with the last one's end
     for (int k = 0; k < count; ++k) {
-      team_slots_[me].move2 = integrate_blocks(dt);
+      team_slots_[me].move2 = opened >= 0.0 ? opened : close_and_open_blocks(0.0, dt);
       team_slots_[me].too_many = mine;
       if (team > 1) {
 #pragma omp barrier
@@ -266,7 +299,9 @@ int Solver::run_steps(double dt, int count) {
       if (any_too_many) break;
       if (me == 0) integrated = k + 1;
       if (largest > limit2) break;  // the same decision in every thread
-      mine = force_blocks(dt, kick_dt);
+      mine = force_blocks(dt);
+      // the step's closing kick and, unless it is the last, the next step's first half
+      opened = close_and_open_blocks(kick_dt, k + 1 < count ? dt : 0.0);
       if (me == 0) completed = k + 1;
     }
     too_many = mine;
@@ -502,34 +537,37 @@ void Solver::find_near_wall() {
 void Solver::compute_forces(double drift_dt, double kick_dt) {
   bool too_many = false;
 #pragma omp parallel num_threads(threads_) reduction(|| : too_many) if (threads_ > 1)
-  too_many = force_blocks(drift_dt, kick_dt);
+  {
+    too_many = force_blocks(drift_dt);
+    close_and_open_blocks(kick_dt, 0.0);
+  }
   if (too_many) throw_too_many_walls(time_);
 }
 
 // The force pass of the calling thread's blocks, for the case's kernel (separate drift
 // velocities only for velocity_verlet: the other two schemes' forces see the velocities the
 // positions moved with).
-bool Solver::force_blocks(double drift_dt, double kick_dt) {
+bool Solver::force_blocks(double drift_dt) {
   const bool separate_drift = settings_.integrator == Integrator::velocity_verlet;
   const bool periodic = settings_.domain.periodic[0] || settings_.domain.periodic[1] || settings_.domain.periodic[2];
   if (separate_drift) {
-    if (uniform_mass_) return periodic ? force_kernel<true, true, true>(drift_dt, kick_dt) : force_kernel<true, true, false>(drift_dt, kick_dt);
-    return periodic ? force_kernel<true, false, true>(drift_dt, kick_dt) : force_kernel<true, false, false>(drift_dt, kick_dt);
+    if (uniform_mass_) return periodic ? force_kernel<true, true, true>(drift_dt) : force_kernel<true, true, false>(drift_dt);
+    return periodic ? force_kernel<true, false, true>(drift_dt) : force_kernel<true, false, false>(drift_dt);
   }
-  if (uniform_mass_) return periodic ? force_kernel<false, true, true>(drift_dt, kick_dt) : force_kernel<false, true, false>(drift_dt, kick_dt);
-  return periodic ? force_kernel<false, false, true>(drift_dt, kick_dt) : force_kernel<false, false, false>(drift_dt, kick_dt);
+  if (uniform_mass_) return periodic ? force_kernel<false, true, true>(drift_dt) : force_kernel<false, true, false>(drift_dt);
+  return periodic ? force_kernel<false, false, true>(drift_dt) : force_kernel<false, false, false>(drift_dt);
 }
 
 // The force pass of the calling thread of its team (outside a parallel region: of every block).
 // Each thread zeroes and fills the loads of its own blocks of rows (reactions on slots beyond a
 // block go to the block's spill buffer), then, after the one barrier, adds the earlier blocks'
 // spills that fall into its blocks (in block order, so the sums do not depend on timing), its wall
-// contacts, and writes the forces out (velocity Verlet: with the closing half kick). After the
-// barrier a thread touches only its own slots and reads the spills: the next step's integration
-// may follow without another barrier. Returns true when one of its particles touches more walls
+// contacts. After the barrier a thread touches only its own slots and reads the spills: the
+// closing kick and the next step's first half (close_and_open_blocks) may follow without another
+// barrier. Returns true when one of its particles touches more walls
 // than it has history slots for.
 template <bool separate_drift, bool uniform_mass, bool periodic>
-bool Solver::force_kernel(double drift_dt, double kick_dt) {
+bool Solver::force_kernel(double drift_dt) {
   auto& p = particles_;
   const std::size_t n = p.size();
   const Vec3* x = p.x.data();
@@ -554,7 +592,6 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
   const double wall_m_eff = n > 0 ? mass[0] : 0.0;
   const std::array<double, 2> wall_eta{wall_coefficients_.normal_damping(wall_m_eff),
                                        wall_coefficients_.tangential_damping(wall_m_eff)};
-  const Vec3 g = settings_.gravity;
   const int blocks = threads_;
   bool too_many = false;
 
@@ -712,15 +749,6 @@ bool Solver::force_kernel(double drift_dt, double kick_dt) {
       }
       for (std::uint32_t q = near_wall_begin_[t]; q < near_wall_begin_[t + 1]; ++q)
         too_many = add_wall_forces(near_wall_[q], drift_dt, uniform_mass ? &wall_eta : nullptr) || too_many;
-      if (kick_dt > 0.0) {  // velocity Verlet (either kind): the closing half kick
-        // from the half-step velocities (velocity_verlet_half_step: the ones the forces saw)
-        const Vec3* v_from = separate_drift ? v_half_.data() : p.v.data();
-        const Vec3* omega_from = separate_drift ? omega_half_.data() : p.omega.data();
-        for (std::uint32_t i = begin; i < end; ++i) {
-          p.v[i] = v_from[i] + (0.5 * kick_dt) * ((force[i] + p.external_force[i]) * (1.0 / p.mass[i]) + g);
-          p.omega[i] = omega_from[i] + (0.5 * kick_dt / p.inertia[i]) * (torque[i] + p.external_torque[i]);
-        }
-      }
     }
   }
   return too_many;

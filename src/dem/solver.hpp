@@ -122,12 +122,14 @@ class Solver {
  private:
   // Up to count steps of dt in one parallel region (fewer when a list build is due); returns how many.
   int run_steps(double dt, int count);
-  double integrate_blocks(double dt);
-  // kick_dt > 0: velocity Verlet's closing half kick over the same pass.
+  template <Integrator scheme, bool close, bool open>
+  double close_and_open(std::uint32_t begin, std::uint32_t end, double kick_dt, double dt);
+  double close_and_open_blocks(double kick_dt, double dt);
+  // kick_dt > 0: velocity Verlet's closing half kick after the forces.
   void compute_forces(double drift_dt, double kick_dt);
-  bool force_blocks(double drift_dt, double kick_dt);
+  bool force_blocks(double drift_dt);
   template <bool separate_drift, bool uniform_mass, bool periodic>
-  bool force_kernel(double drift_dt, double kick_dt);
+  bool force_kernel(double drift_dt);
   // uniform_eta: the wall dampings when every particle has the same mass (null: from the mass).
   bool add_wall_forces(std::uint32_t i, double drift_dt, const std::array<double, 2>* uniform_eta);
   void rebuild();
