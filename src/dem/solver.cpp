@@ -416,23 +416,30 @@ void Solver::prepare_thread_blocks() {
   row_begin_.assign(blocks + 1, 0);
   touched_end_.assign(blocks, 0);
   if (blocks > 1 && !offsets.empty()) {
-    // Balance the work between the blocks. Measured on the settled bed (thread CPU time of the
-    // pair loop per block, 3 and 4 blocks): a row costs about 45 ns, a touching pair about 35 ns
-    // more than one that does not touch; the wall and closing work is the same per block. Weight
-    // 4 per row and 3 per touching pair, touching judged at the positions of the last build (so
-    // that a resumed run, which has them, splits the same way and continues bit for bit).
+    // Balance the work between the blocks, with the cost model of the force pass's two loops
+    // (plan_pair_chunks): a row where at least dense_chunk_fraction of the entries touch runs the
+    // contact law on every entry, 3 per entry; a sparser one tests every entry and runs the law
+    // on the touching ones, 1 per entry and 3 per touching pair; 4 per row. Touching is judged at
+    // the positions of the last build (so that a resumed run, which has them, splits the same way
+    // and continues bit for bit). Two threads, measured against 4 per row and 3 per touching
+    // pair, which left the second thread of the settled bed (its top half, looser) about 7 % more
+    // to do: settled bed 2.46-2.49e7 against 2.38-2.43e7 particle-steps/s, the DPM paper bed's
+    // DEM 30.6-30.9 against 33.2-33.7 s per simulated second (bench/results/dem.md).
     auto& weight = row_weight_;
     weight.resize(n + 1);
     const auto& p = particles_;
+    const double dense_fraction = settings_.dense_chunk_fraction;
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::size_t i = 0; i < n; ++i) {
-      std::uint64_t w = 4;
+      std::uint64_t touching = 0;
       for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
         const std::uint32_t j = neighbours[k];
         const double reach = p.radius[i] + p.radius[j];
-        if (norm2(image_(x_at_build_[j] - x_at_build_[i])) < reach * reach) w += 3;
+        if (norm2(image_(x_at_build_[j] - x_at_build_[i])) < reach * reach) ++touching;
       }
-      weight[i + 1] = w;
+      const std::uint64_t entries = offsets[i + 1] - offsets[i];
+      const bool dense = static_cast<double>(touching) >= dense_fraction * static_cast<double>(entries);
+      weight[i + 1] = 4 + (dense ? 3 * entries : entries + 3 * touching);
     }
     weight[0] = 0;
     for (std::size_t i = 0; i < n; ++i) weight[i + 1] += weight[i];  // cumulative
