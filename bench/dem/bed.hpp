@@ -19,7 +19,9 @@ inline dem::SolverSettings bed_settings() {
   s.gravity = {0.0, 0.0, -9.81};
   s.particle_contact = {7.0, 0.97, 0.33, 0.1};
   s.wall_contact = {7.0, 0.97, 0.33, 0.1};
-  s.integrator = dem::Integrator::velocity_verlet;  // as LAMMPS' fix nve/sphere
+  // LAMMPS' fix nve/sphere: the whole contact law at the half-step velocities (the same scheme in
+  // both codes; BEDMIX_BENCH_INTEGRATOR=velocity_verlet runs the second-order dashpots instead)
+  s.integrator = dem::Integrator::velocity_verlet_half_step;
   s.skin = 1e-4;                                     // as `neighbor 1.0e-4 bin` in in.bed
   return s;
 }
