@@ -617,8 +617,10 @@ bool Solver::force_kernel(double drift_dt) {
       // each list entry's force on i, its lever and its new spring (nothing is written twice,
       // so the entries run in SIMD lanes): in a dense chunk every entry, the non-touching ones
       // masked out; otherwise a scalar test first compresses the touching entries and only those
-      // go through the contact law. Pass B adds the results to the particles in row order, as a
-      // scalar loop over the rows would.
+      // go through the contact law. Pass B adds the results to the particles entry by entry, in
+      // list order: one flat loop (a loop over rows with an inner loop over each row's 0-8
+      // entries mispredicted the inner loop's exit about once per row: 4 % slower on the
+      // settled bed).
       PairScratch& sc = scratch_[t];
       for (const PairChunk& chunk : chunks_[t]) {
         const std::uint32_t ia = chunk.first_row, ib = chunk.end_row;
@@ -713,26 +715,20 @@ bool Solver::force_kernel(double drift_dt) {
             ao[e] = ac[q];
           }
         }
-        for (std::uint32_t i = ia; i < ib; ++i) {
-          Vec3 fi{};
-          Vec3 arms{};  // the torque on i is r_i times their sum
-          for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-            const std::uint32_t j = neighbours[k];
-            const Vec3 fij = fo[k - k0];
-            const Vec3 arm = ao[k - k0];
-            const double rj = radius[j];
-            fi += fij;
-            arms += arm;
-            if (j < end) {
-              force[j] -= fij;
-              torque[j] += rj * arm;
-            } else {
-              spill[j - end].f -= fij;
-              spill[j - end].t += rj * arm;
-            }
+        for (std::uint32_t e = 0; e < m; ++e) {
+          const std::uint32_t i = row[e];
+          const std::uint32_t j = nb[e];
+          const Vec3 fij = fo[e];
+          const Vec3 arm = ao[e];
+          force[i] += fij;
+          torque[i] += radius[i] * arm;
+          if (j < end) {
+            force[j] -= fij;
+            torque[j] += radius[j] * arm;
+          } else {
+            spill[j - end].f -= fij;
+            spill[j - end].t += radius[j] * arm;
           }
-          force[i] += fi;
-          torque[i] += radius[i] * arms;
         }
       }
     }
