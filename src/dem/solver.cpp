@@ -571,8 +571,8 @@ bool Solver::force_blocks(double drift_dt) {
 // spills that fall into its blocks (in block order, so the sums do not depend on timing), its wall
 // contacts. After the barrier a thread touches only its own slots and reads the spills: the
 // closing kick and the next step's first half (close_and_open_blocks) may follow without another
-// barrier. Returns true when one of its particles touches more walls
-// than it has history slots for.
+// barrier. Returns true when one of its particles touches more walls than it has history slots
+// for.
 template <bool separate_drift, bool uniform_mass, bool periodic>
 bool Solver::force_kernel(double drift_dt) {
   auto& p = particles_;
