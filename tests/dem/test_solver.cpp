@@ -347,23 +347,30 @@ TEST(Solver, TooManyWallsIsReportedFromInsideAdvance) {
 
 TEST(Solver, CheckpointResumesBitForBit) {
   const ParticleStore initial = random_bed(500, {{0.0, 0.0, 0.0}, {0.01, 0.01, 0.012}}, 11, true);
-  Solver straight(bed_settings(), initial);
-  for (int n = 0; n < 400; ++n) straight.step(2e-5);
-  Solver first(bed_settings(), initial);
-  for (int n = 0; n < 200; ++n) first.step(2e-5);
-  std::stringstream state;
-  first.save_state(state);
-  Solver resumed(bed_settings(), initial);
-  resumed.load_state(state);
-  for (int n = 0; n < 200; ++n) resumed.step(2e-5);
-  ASSERT_EQ(resumed.particles().size(), straight.particles().size());
-  for (std::size_t i = 0; i < straight.particles().size(); ++i) {
-    EXPECT_EQ(resumed.particles().id[i], straight.particles().id[i]);
-    EXPECT_EQ(resumed.particles().x[i], straight.particles().x[i]);
-    EXPECT_EQ(resumed.particles().v[i], straight.particles().v[i]);
-    EXPECT_EQ(resumed.particles().omega[i], straight.particles().omega[i]);
+  std::stringstream state;  // the last one (bed_settings(), velocity Verlet) for the damage checks below
+  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet_half_step, Integrator::velocity_verlet}) {
+    SolverSettings s = bed_settings();
+    s.integrator = integrator;
+    Solver straight(s, initial);
+    for (int n = 0; n < 400; ++n) straight.step(2e-5);
+    Solver first(s, initial);
+    for (int n = 0; n < 200; ++n) first.step(2e-5);
+    state = std::stringstream();
+    first.save_state(state);
+    Solver resumed(s, initial);
+    resumed.load_state(state);
+    for (int n = 0; n < 200; ++n) resumed.step(2e-5);
+    ASSERT_EQ(resumed.particles().size(), straight.particles().size());
+    bool same = true;
+    for (std::size_t i = 0; i < straight.particles().size(); ++i)
+      same = same && resumed.particles().id[i] == straight.particles().id[i] &&
+             resumed.particles().x[i] == straight.particles().x[i] &&
+             resumed.particles().v[i] == straight.particles().v[i] &&
+             resumed.particles().omega[i] == straight.particles().omega[i];
+    EXPECT_TRUE(same) << name_of(integrators, integrator);
+    EXPECT_EQ(resumed.time(), straight.time());
   }
-  EXPECT_EQ(resumed.time(), straight.time());
+  Solver resumed(bed_settings(), initial);
   std::stringstream garbage("not a checkpoint at all");
   EXPECT_THROW(resumed.load_state(garbage), Error);
   // A checkpoint cut anywhere is an input error saying so, never a crash or a partial load.
