@@ -191,8 +191,8 @@ double Solver::close_and_open(std::uint32_t begin, std::uint32_t end, double kic
   const Vec3 g = settings_.gravity;
   // velocity_verlet closes from its half-step velocities; the half-step variant's forces saw
   // p.v itself
-  Vec3* v_from = scheme == Integrator::velocity_verlet ? v_half_.data() : p.v.data();
-  Vec3* omega_from = scheme == Integrator::velocity_verlet ? omega_half_.data() : p.omega.data();
+  const Vec3* v_from = scheme == Integrator::velocity_verlet ? v_half_.data() : p.v.data();
+  const Vec3* omega_from = scheme == Integrator::velocity_verlet ? omega_half_.data() : p.omega.data();
   double max_move2 = 0.0;
   for (std::uint32_t i = begin; i < end; ++i) {
     if constexpr (close && scheme != Integrator::symplectic_euler) {

@@ -220,7 +220,7 @@ TEST(Solver, DenseAndCompressedChunksGiveTheSameDynamics) {
     initial.mass[i] *= 1.5;
     initial.inertia[i] *= 1.5;
   }
-  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet, Integrator::velocity_verlet_half_step}) {
+  for (const auto& [name, integrator] : integrators) {
     std::size_t contacts = 0;
     auto run = [&](double fraction) {
       SolverSettings s = dense_lattice_settings();
@@ -285,7 +285,7 @@ TEST(Solver, AdvanceGivesTheSameBitsAsItsSubSteps) {
   s.skin = 2e-5;  // builds every few steps
   const double dt = std::ldexp(1.0, -16);  // 5 dt / 5 == dt exactly
   const int saved = omp_get_max_threads();
-  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet, Integrator::velocity_verlet_half_step}) {
+  for (const auto& [name, integrator] : integrators) {
     for (int threads : {1, 2}) {
       omp_set_num_threads(threads);
       s.integrator = integrator;
@@ -347,9 +347,9 @@ TEST(Solver, TooManyWallsIsReportedFromInsideAdvance) {
 
 TEST(Solver, CheckpointResumesBitForBit) {
   const ParticleStore initial = random_bed(500, {{0.0, 0.0, 0.0}, {0.01, 0.01, 0.012}}, 11, true);
-  std::stringstream state;  // the last one (bed_settings(), velocity Verlet) for the damage checks below
-  for (Integrator integrator : {Integrator::symplectic_euler, Integrator::velocity_verlet_half_step, Integrator::velocity_verlet}) {
-    SolverSettings s = bed_settings();
+  std::stringstream state;  // the last integrator's, for the damage checks below
+  SolverSettings s = bed_settings();
+  for (const auto& [name, integrator] : integrators) {
     s.integrator = integrator;
     Solver straight(s, initial);
     for (int n = 0; n < 400; ++n) straight.step(2e-5);
@@ -367,17 +367,17 @@ TEST(Solver, CheckpointResumesBitForBit) {
              resumed.particles().x[i] == straight.particles().x[i] &&
              resumed.particles().v[i] == straight.particles().v[i] &&
              resumed.particles().omega[i] == straight.particles().omega[i];
-    EXPECT_TRUE(same) << name_of(integrators, integrator);
+    EXPECT_TRUE(same) << name;
     EXPECT_EQ(resumed.time(), straight.time());
   }
-  Solver resumed(bed_settings(), initial);
+  Solver resumed(s, initial);
   std::stringstream garbage("not a checkpoint at all");
   EXPECT_THROW(resumed.load_state(garbage), Error);
   // A checkpoint cut anywhere is an input error saying so, never a crash or a partial load.
   const std::string bytes = state.str();
   for (const std::size_t cut : {std::size_t{8}, std::size_t{20}, bytes.size() / 3, bytes.size() - 1}) {
     std::stringstream truncated(bytes.substr(0, cut));
-    Solver victim(bed_settings(), initial);
+    Solver victim(s, initial);
     try {
       victim.load_state(truncated);
       ADD_FAILURE() << "a checkpoint cut at byte " << cut << " of " << bytes.size() << " was accepted";

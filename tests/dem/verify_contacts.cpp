@@ -6,6 +6,7 @@
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "core/constants.hpp"
@@ -277,9 +278,16 @@ TEST(DemIntegrators, MeasuredConvergenceOrder) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Dem, EachIntegrator,
-                         ::testing::Values(Integrator::symplectic_euler, Integrator::velocity_verlet,
-                                           Integrator::velocity_verlet_half_step));
+// Every integrator of the table, each test named after it.
+std::vector<Integrator> every_integrator() {
+  std::vector<Integrator> out;
+  for (const auto& entry : integrators) out.push_back(entry.value);
+  return out;
+}
+INSTANTIATE_TEST_SUITE_P(Dem, EachIntegrator, ::testing::ValuesIn(every_integrator()),
+                         [](const ::testing::TestParamInfo<Integrator>& param_info) {
+                           return std::string(name_of(integrators, param_info.param));
+                         });
 
 }  // namespace
 }  // namespace bedmix::dem
