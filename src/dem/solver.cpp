@@ -11,9 +11,11 @@
 #include <limits>
 #include <numeric>
 #include <ostream>
+#include <type_traits>
 
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
+#include "dem/lanes.hpp"
 
 namespace bedmix::dem {
 namespace {
@@ -121,8 +123,11 @@ Solver::Solver(SolverSettings settings, ParticleStore particles)
     contact_time_ = std::numeric_limits<double>::infinity();
   }
 
-  uniform_mass_ = std::all_of(particles_.mass.begin(), particles_.mass.end(),
-                              [&](double m) { return m == particles_.mass.front(); });
+  // One size and one mass: the force pass takes the radius and the dampings as constants.
+  uniform_ = std::all_of(particles_.mass.begin(), particles_.mass.end(),
+                         [&](double m) { return m == particles_.mass.front(); }) &&
+             std::all_of(particles_.radius.begin(), particles_.radius.end(),
+                         [&](double r) { return r == particles_.radius.front(); });
   wall_slot_wall_.assign(n * max_wall_contacts, -1);
   wall_slot_spring_.assign(n * max_wall_contacts, Vec3{});
   rebuild();
@@ -558,10 +563,10 @@ bool Solver::force_blocks(double drift_dt) {
   const bool separate_drift = settings_.integrator == Integrator::velocity_verlet;
   const bool periodic = settings_.domain.periodic[0] || settings_.domain.periodic[1] || settings_.domain.periodic[2];
   if (separate_drift) {
-    if (uniform_mass_) return periodic ? force_kernel<true, true, true>(drift_dt) : force_kernel<true, true, false>(drift_dt);
+    if (uniform_) return periodic ? force_kernel<true, true, true>(drift_dt) : force_kernel<true, true, false>(drift_dt);
     return periodic ? force_kernel<true, false, true>(drift_dt) : force_kernel<true, false, false>(drift_dt);
   }
-  if (uniform_mass_) return periodic ? force_kernel<false, true, true>(drift_dt) : force_kernel<false, true, false>(drift_dt);
+  if (uniform_) return periodic ? force_kernel<false, true, true>(drift_dt) : force_kernel<false, true, false>(drift_dt);
   return periodic ? force_kernel<false, false, true>(drift_dt) : force_kernel<false, false, false>(drift_dt);
 }
 
@@ -573,7 +578,7 @@ bool Solver::force_blocks(double drift_dt) {
 // closing kick and the next step's first half (close_and_open_blocks) may follow without another
 // barrier. Returns true when one of its particles touches more walls than it has history slots
 // for.
-template <bool separate_drift, bool uniform_mass, bool periodic>
+template <bool separate_drift, bool uniform, bool periodic>
 bool Solver::force_kernel(double drift_dt) {
   auto& p = particles_;
   const std::size_t n = p.size();
@@ -595,6 +600,8 @@ bool Solver::force_kernel(double drift_dt) {
   const double uniform_m_eff = n > 0 ? 0.5 * mass[0] : 0.0;
   const double uniform_eta_n = cc.normal_damping(uniform_m_eff);
   const double uniform_eta_t = cc.tangential_damping(uniform_m_eff);
+  const double uniform_radius = n > 0 ? radius[0] : 0.0;
+  const lanes::PairConstants law_constants{kn, cc.tangential_stiffness, cc.friction, drift_dt};
   // A wall contact's effective mass is the particle's.
   const double wall_m_eff = n > 0 ? mass[0] : 0.0;
   const std::array<double, 2> wall_eta{wall_coefficients_.normal_damping(wall_m_eff),
@@ -613,14 +620,15 @@ bool Solver::force_kernel(double drift_dt) {
       std::fill(force + begin, force + end, Vec3{});
       std::fill(torque + begin, torque + end, Vec3{});
       std::fill(spill_[t].begin(), spill_[t].end(), Load{});
-      // The rows in the chunks of plan_pair_chunks (made at each list build). Pass A computes
-      // each list entry's force on i, its lever and its new spring (nothing is written twice,
-      // so the entries run in SIMD lanes): in a dense chunk every entry, the non-touching ones
-      // masked out; otherwise a scalar test first compresses the touching entries and only those
-      // go through the contact law. Pass B adds the results to the particles entry by entry, in
-      // list order: one flat loop (a loop over rows with an inner loop over each row's 0-8
-      // entries mispredicted the inner loop's exit about once per row: 4 % slower on the
-      // settled bed).
+      // The rows in the chunks of plan_pair_chunks (made at each list build). Pass A runs the
+      // contact law on lanes::width list entries at a time (8 with AVX-512, else 4; lanes.hpp:
+      // each lane's positions and velocities are one load per Vec3, transposed in registers) and
+      // gives each entry its force on i, its lever cross(n, f_t) and its new spring: in a dense
+      // chunk every entry, the non-touching ones giving zeros; otherwise a scalar test first
+      // compresses the touching entries and only those go through the law. Pass B adds the
+      // results to the particles entry by entry, in list order: one flat loop (a loop over rows
+      // with an inner loop over each row's 0-8 entries mispredicted the inner loop's exit about
+      // once per row: 4 % slower on the settled bed).
       PairScratch& sc = scratch_[t];
       for (const PairChunk& chunk : chunks_[t]) {
         const std::uint32_t ia = chunk.first_row, ib = chunk.end_row;
@@ -629,106 +637,123 @@ bool Solver::force_kernel(double drift_dt) {
         const std::uint32_t* row = entry_row_.data() + k0;
         const std::uint32_t* nb = neighbours + k0;
         Vec3* spr = springs + k0;
-        Vec3* fo = sc.f.data();
-        Vec3* ao = sc.arm.data();
-        // The contact law of entry e whose centres are d apart (dist2 = |d|^2): the spring
-        // advanced to this step, the force on i and the lever cross(n, f_t).
-        // (always inlined: the loops below vectorize only with it in their bodies)
-        const auto law = [&](std::uint32_t e, const Vec3& d, double dist2, Vec3& spring, Vec3& fij,
-                             Vec3& arm) __attribute__((always_inline)) {
-          const std::uint32_t i = row[e];
-          const std::uint32_t j = nb[e];
-          const double ri = radius[i];
-          const double rj = radius[j];
-          const double inv_dist = 1.0 / std::sqrt(dist2);
-          const Vec3 nrm = d * inv_dist;
-          const double overlap = ri + rj - dist2 * inv_dist;
-          double eta_n = uniform_eta_n, eta_t = uniform_eta_t;
-          if constexpr (!uniform_mass) {
-            const double m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
-            eta_n = cc.normal_damping(m_eff);
-            eta_t = cc.tangential_damping(m_eff);
+        double* const fx = sc.out.data();
+        double* const fy = fx + sc.stride;
+        double* const fz = fy + sc.stride;
+        double* const ax = fz + sc.stride;
+        double* const ay = ax + sc.stride;
+        double* const az = ay + sc.stride;
+        // The law of chunk entries e[0..width-1], results to positions q.. of the outputs; the
+        // springs of the first `valid` lanes written back.
+        constexpr int W = lanes::width;
+        const auto law = [&](const std::uint32_t (&e)[W], std::uint32_t q, int valid) __attribute__((always_inline)) {
+          std::uint32_t i[W], j[W];
+          for (int k = 0; k < W; ++k) {
+            i[k] = row[e[k]];
+            j[k] = nb[e[k]];
           }
-          const Vec3 v_rel = v[i] - v[j] + cross(ri * w[i] + rj * w[j], nrm);
-          const double vn = dot(v_rel, nrm);
-          const Vec3 vt = v_rel - vn * nrm;
-          const LinearSpringDashpotNormal normal{kn, eta_n};
-          const double fn = normal(overlap, vn);
-          spring = rotate_spring_into_plane(spr[e], nrm);
-          if constexpr (separate_drift) {
-            const Vec3 vd_rel = vd[i] - vd[j] + cross(ri * wd[i] + rj * wd[j], nrm);
-            spring += drift_dt * (vd_rel - dot(vd_rel, nrm) * nrm);
+          const auto at = [&](const auto* base, const std::uint32_t(&slot)[W]) __attribute__((always_inline)) {
+            using T = std::remove_cvref_t<decltype(*base)>;
+            const T* ptr[W];
+            for (int k = 0; k < W; ++k) ptr[k] = base + slot[k];
+            return lanes::load(ptr);
+          };
+          lanes::PairState s;
+          s.d = at(x, j) - at(x, i);
+          if constexpr (periodic) {  // as PeriodicImage
+            s.d.x = s.d.x - lanes::splat(image.length.x) * lanes::nearbyint(s.d.x * lanes::splat(image.inverse_length.x));
+            s.d.y = s.d.y - lanes::splat(image.length.y) * lanes::nearbyint(s.d.y * lanes::splat(image.inverse_length.y));
+            s.d.z = s.d.z - lanes::splat(image.length.z) * lanes::nearbyint(s.d.z * lanes::splat(image.inverse_length.z));
+          }
+          if constexpr (uniform) {
+            s.ri = s.rj = lanes::splat(uniform_radius);
           } else {
-            spring += drift_dt * vt;
+            s.ri = at(radius, i);
+            s.rj = at(radius, j);
           }
-          const CoulombTangentialSpringDashpot tangential{cc.tangential_stiffness, eta_t, cc.friction};
-          const Vec3 ft = tangential(spring, vt, fn);
-          fij = ft - fn * nrm;
-          arm = cross(nrm, ft);
+          s.vi = at(v, i);
+          s.vj = at(v, j);
+          s.wi = at(w, i);
+          s.wj = at(w, j);
+          if constexpr (separate_drift) {
+            s.vdi = at(vd, i);
+            s.vdj = at(vd, j);
+            s.wdi = at(wd, i);
+            s.wdj = at(wd, j);
+          }
+          const Vec3* sp[W];
+          Vec3* sp_out[W];
+          for (int k = 0; k < W; ++k) sp_out[k] = spr + e[k];
+          for (int k = 0; k < W; ++k) sp[k] = sp_out[k];
+          s.spring = lanes::load(sp);
+          lanes::Real eta_n = lanes::splat(uniform_eta_n), eta_t = lanes::splat(uniform_eta_t);
+          if constexpr (!uniform) {  // as ContactCoefficients::normal_damping, tangential_damping
+            const lanes::Real mi = at(mass, i);
+            const lanes::Real mj = at(mass, j);
+            const lanes::Real m_eff = mi * mj / (mi + mj);
+            eta_n = lanes::splat(cc.normal_damping_factor) * lanes::sqrt(m_eff * lanes::splat(kn));
+            eta_t = lanes::splat(cc.tangential_damping_factor) *
+                    lanes::sqrt(lanes::splat(tangential_mass_ratio) * m_eff * lanes::splat(cc.tangential_stiffness));
+          }
+          const lanes::PairResult r = lanes::pair_law<separate_drift>(s, eta_n, eta_t, law_constants);
+          lanes::store(r.spring, sp_out, valid);
+          lanes::store(r.f.x, fx + q);
+          lanes::store(r.f.y, fy + q);
+          lanes::store(r.f.z, fz + q);
+          lanes::store(r.arm.x, ax + q);
+          lanes::store(r.arm.y, ay + q);
+          lanes::store(r.arm.z, az + q);
         };
-        const auto separation = [&](std::uint32_t e) __attribute__((always_inline)) {
-          if constexpr (periodic) return image(x[nb[e]] - x[row[e]]);
-          return x[nb[e]] - x[row[e]];
+        // Pass B over results 0..count-1, entry entry(q) of each.
+        const auto add_loads = [&](std::uint32_t count, auto entry) __attribute__((always_inline)) {
+          for (std::uint32_t q = 0; q < count; ++q) {
+            const std::uint32_t e = entry(q);
+            const std::uint32_t i = row[e];
+            const std::uint32_t j = nb[e];
+            const Vec3 fij{fx[q], fy[q], fz[q]};
+            const Vec3 arm{ax[q], ay[q], az[q]};
+            const double ri = uniform ? uniform_radius : radius[i];
+            const double rj = uniform ? uniform_radius : radius[j];
+            force[i] += fij;
+            torque[i] += ri * arm;
+            if (j < end) {
+              force[j] -= fij;
+              torque[j] += rj * arm;
+            } else {
+              spill[j - end].f -= fij;
+              spill[j - end].t += rj * arm;
+            }
+          }
         };
-        const auto reach2 = [&](std::uint32_t e) __attribute__((always_inline)) {
-          const double reach = radius[row[e]] + radius[nb[e]];
-          return reach * reach;
+        // The entries of positions q0.. of `entry` (the last one repeated in missing lanes).
+        const auto lanes_from = [&](std::uint32_t q0, std::uint32_t count, auto entry) __attribute__((always_inline)) {
+          for (; q0 + W <= count; q0 += W) {
+            std::uint32_t e[W];
+            for (int k = 0; k < W; ++k) e[k] = entry(q0 + static_cast<std::uint32_t>(k));
+            law(e, q0, W);
+          }
+          if (q0 < count) {  // the tail: missing lanes repeat the last entry and are not written back
+            std::uint32_t e[W];
+            for (int k = 0; k < W; ++k) e[k] = entry(std::min(q0 + static_cast<std::uint32_t>(k), count - 1));
+            law(e, q0, static_cast<int>(count - q0));
+          }
         };
         if (chunk.dense) {
-#pragma GCC ivdep
-          for (std::uint32_t e = 0; e < m; ++e) {
-            const Vec3 d = separation(e);
-            const double dist2 = norm2(d);
-            const bool touching = dist2 < reach2(e);
-            Vec3 spring, fij, arm;
-            law(e, d, dist2, spring, fij, arm);
-            spr[e] = select(touching, spring, Vec3{});
-            fo[e] = select(touching, fij, Vec3{});
-            ao[e] = select(touching, arm, Vec3{});
-          }
+          lanes_from(0, m, [](std::uint32_t q) { return q; });
+          add_loads(m, [](std::uint32_t q) { return q; });
         } else {
           std::uint32_t* hit = sc.hit.data();
           std::uint32_t touching = 0;
           for (std::uint32_t e = 0; e < m; ++e) {
-            const bool touches = norm2(separation(e)) < reach2(e);
+            const Vec3 d = periodic ? image(x[nb[e]] - x[row[e]]) : x[nb[e]] - x[row[e]];
+            const double reach = uniform ? 2.0 * uniform_radius : radius[row[e]] + radius[nb[e]];
+            const bool touches = norm2(d) < reach * reach;
             hit[touching] = e;
             touching += touches ? 1u : 0u;
-            fo[e] = Vec3{};
-            ao[e] = Vec3{};
             if (!touches && (spr[e].x != 0.0 || spr[e].y != 0.0 || spr[e].z != 0.0)) spr[e] = Vec3{};
           }
-          // Results in the order of `hit`, then back to the entries (a loop that gathers and
-          // scatters through `hit` does not vectorize).
-          Vec3* so = sc.spring_out.data();
-          Vec3* fc = sc.f_out.data();
-          Vec3* ac = sc.arm_out.data();
-#pragma GCC ivdep
-          for (std::uint32_t q = 0; q < touching; ++q) {
-            const std::uint32_t e = hit[q];
-            const Vec3 d = separation(e);
-            law(e, d, norm2(d), so[q], fc[q], ac[q]);
-          }
-          for (std::uint32_t q = 0; q < touching; ++q) {
-            const std::uint32_t e = hit[q];
-            spr[e] = so[q];
-            fo[e] = fc[q];
-            ao[e] = ac[q];
-          }
-        }
-        for (std::uint32_t e = 0; e < m; ++e) {
-          const std::uint32_t i = row[e];
-          const std::uint32_t j = nb[e];
-          const Vec3 fij = fo[e];
-          const Vec3 arm = ao[e];
-          force[i] += fij;
-          torque[i] += radius[i] * arm;
-          if (j < end) {
-            force[j] -= fij;
-            torque[j] += radius[j] * arm;
-          } else {
-            spill[j - end].f -= fij;
-            spill[j - end].t += radius[j] * arm;
-          }
+          lanes_from(0, touching, [hit](std::uint32_t q) { return hit[q]; });
+          add_loads(touching, [hit](std::uint32_t q) { return hit[q]; });
         }
       }
     }
@@ -751,7 +776,7 @@ bool Solver::force_kernel(double drift_dt) {
         }
       }
       for (std::uint32_t q = near_wall_begin_[t]; q < near_wall_begin_[t + 1]; ++q)
-        too_many = add_wall_forces(near_wall_[q], drift_dt, uniform_mass ? &wall_eta : nullptr) || too_many;
+        too_many = add_wall_forces(near_wall_[q], drift_dt, uniform ? &wall_eta : nullptr) || too_many;
     }
   }
   return too_many;
@@ -901,9 +926,7 @@ std::size_t Solver::bytes() const {
   b += entry_row_.capacity() * sizeof(std::uint32_t);
   for (const auto& plan : chunks_) b += plan.capacity() * sizeof(PairChunk);
   for (const auto& sc : scratch_)
-    b += sc.hit.capacity() * sizeof(std::uint32_t) +
-         (sc.f.capacity() + sc.arm.capacity() + sc.spring_out.capacity() + sc.f_out.capacity() + sc.arm_out.capacity()) *
-             sizeof(Vec3);
+    b += sc.hit.capacity() * sizeof(std::uint32_t) + sc.out.capacity() * sizeof(double);
   return b;
 }
 

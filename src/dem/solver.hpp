@@ -128,7 +128,7 @@ class Solver {
   // kick_dt > 0: velocity Verlet's closing half kick after the forces.
   void compute_forces(double drift_dt, double kick_dt);
   bool force_blocks(double drift_dt);
-  template <bool separate_drift, bool uniform_mass, bool periodic>
+  template <bool separate_drift, bool uniform, bool periodic>
   bool force_kernel(double drift_dt);
   // uniform_eta: the wall dampings when every particle has the same mass (null: from the mass).
   bool add_wall_forces(std::uint32_t i, double drift_dt, const std::array<double, 2>* uniform_eta);
@@ -148,7 +148,7 @@ class Solver {
   PeriodicImage image_;
   double contact_time_ = 0.0;
   double skin_ = 0.0;
-  bool uniform_mass_ = false;  // every particle has the same mass: constant dampings
+  bool uniform_ = false;  // every particle has the same radius and mass: constant radius and dampings
 
   NeighbourList list_;
   std::vector<Vec3> x_at_build_;
@@ -189,16 +189,15 @@ class Solver {
   // entries and their results in that order.
   struct PairScratch {
     std::vector<std::uint32_t> hit;  // the touching entries of the chunk (positions in it)
-    std::vector<Vec3> f;    // per entry: force on the row's particle
-    std::vector<Vec3> arm;  // per entry: cross(n, f_t)
-    std::vector<Vec3> spring_out, f_out, arm_out;  // per touching entry, in the order of `hit`
+    // Per entry of a dense chunk or touching entry of a sparse one (in the order of `hit`): the
+    // force on the row's particle and the lever cross(n, f_t), as six arrays of `stride` (x, y, z
+    // of the force, then of the lever), each padded to whole vectors of lanes (8 at most).
+    std::vector<double> out;
+    std::size_t stride = 0;
     void resize(std::size_t m) {
       hit.resize(m);
-      f.resize(m);
-      arm.resize(m);
-      spring_out.resize(m);
-      f_out.resize(m);
-      arm_out.resize(m);
+      stride = (m + 7) / 8 * 8;
+      out.resize(6 * stride);
     }
   };
   std::vector<PairScratch> scratch_;

@@ -238,6 +238,30 @@ TEST(Solver, DenseAndCompressedChunksGiveTheSameDynamics) {
   }
 }
 
+// With one radius and one mass the force pass takes both as constants; otherwise it gathers the
+// radii and masses and computes each pair's dampings. The same dense lattice through both: one
+// particle made one ulp heavier takes the general path, which must give the same dynamics to
+// round-off, for every integrator. (Not one ulp larger: the lattice's neighbours sit exactly at
+// contact distance, and a contact that opens one step earlier gets a finite dashpot force.)
+TEST(Solver, MonodisperseShortcutMatchesTheGeneralPath) {
+  const ParticleStore initial = dense_lattice(23);
+  ParticleStore heavier = initial;
+  heavier.mass[100] = std::nextafter(heavier.mass[100], 1.0);
+  for (const auto& [name, integrator] : integrators) {
+    SolverSettings s = dense_lattice_settings();
+    s.integrator = integrator;
+    std::size_t contacts = 0;
+    const auto uniform = run_lattice(s, initial, contacts);
+    EXPECT_GT(contacts, 2000u);
+    const auto general = run_lattice(s, heavier, contacts);
+    double worst = 0.0;
+    for (const auto& [id, x] : uniform) worst = std::max(worst, norm(x - general.at(id)));
+    std::printf("%s, one particle one ulp heavier: largest position difference %.3e m\n", std::string(name).c_str(), worst);
+    EXPECT_GT(worst, 0.0) << "the general path was not taken";
+    EXPECT_LT(worst, 1e-12) << name;
+  }
+}
+
 // The force pass works on the list in chunks of entries; a row longer than a chunk (a large
 // sphere among many small ones) is a chunk of its own. 400 small spheres pressed into a large one
 // at rest, elastic, no gravity: each feels k delta along the outward normal, the large one minus
