@@ -93,7 +93,12 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t begin = n * t / static_cast<std::size_t>(threads);
     const std::size_t end = n * (t + 1) / static_cast<std::size_t>(threads);
-    auto& out = block_neighbours_[t];
+    // The thread's rows in a vector of its own while it works on them: the vectors' headers in
+    // block_neighbours_ share a cache line, and resizing them in place (twice per row) bounced
+    // that line between the cores (the rows took 1.33x less time on two threads than on one,
+    // not 2x).
+    std::vector<std::uint32_t> out;
+    out.swap(block_neighbours_[t]);
     out.clear();
     out.reserve((end - begin) * 8);
     for (std::size_t i = begin; i < end; ++i) {
@@ -119,27 +124,34 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
         }
       }
       // The candidates j > i of the cells around, written branch-free into room made at the end of
-      // the block's rows (kept when closer than the reach, the others overwritten).
+      // the block's rows (kept when closer than the reach, the others overwritten). Cells are in
+      // x-fastest order, so neighbours along x are consecutive cells whose particles are
+      // consecutive in `cell_particles`: ranges that meet are merged (about 9 loops over ~5
+      // candidates instead of 27 over ~2, whose exits the branch predictor misses; the distinct
+      // cells do not overlap, so neither do the merged ranges).
       std::size_t candidates = 0;
-      std::array<std::size_t, 27> cells{};
-      std::size_t cell_count = 0;
+      std::array<std::array<std::uint32_t, 2>, 27> ranges{};
+      std::size_t range_count = 0;
       for (int iz = 0; iz < around_count[2]; ++iz)
         for (int iy = 0; iy < around_count[1]; ++iy)
           for (int ix = 0; ix < around_count[0]; ++ix) {
             const std::size_t cell = static_cast<std::size_t>(
                 around[0][static_cast<std::size_t>(ix)] +
                 nx * (around[1][static_cast<std::size_t>(iy)] + ny * around[2][static_cast<std::size_t>(iz)]));
-            cells[cell_count++] = cell;
-            candidates += cell_start[cell + 1] - cell_start[cell];
+            const std::uint32_t b = cell_start[cell], e = cell_start[cell + 1];
+            candidates += e - b;
+            if (range_count > 0 && ranges[range_count - 1][1] == b)
+              ranges[range_count - 1][1] = e;
+            else
+              ranges[range_count++] = {b, e};
           }
       out.resize(row_begin + candidates);
       std::uint32_t* __restrict row = out.data() + row_begin;
       std::size_t kept = 0;
       const Vec3 xi = xs[i];
       const double ri = rs[i];
-      for (std::size_t q = 0; q < cell_count; ++q) {
-        const std::size_t cell = cells[q];
-        for (std::uint32_t k = cell_start[cell]; k < cell_start[cell + 1]; ++k) {
+      for (std::size_t q = 0; q < range_count; ++q) {
+        for (std::uint32_t k = ranges[q][0]; k < ranges[q][1]; ++k) {
           const std::uint32_t j = cell_particles[k];
           const Vec3 d = periodic_any ? image(xs[j] - xi) : xs[j] - xi;
           const double reach = ri + rs[j] + skin;
@@ -149,7 +161,13 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
       }
       out.resize(row_begin + kept);
       // Ascending j within a row: the order of summation does not depend on the cell layout.
-      std::sort(out.begin() + static_cast<std::ptrdiff_t>(row_begin), out.end());
+      // (Insertion sort: rows hold a handful of entries, for which std::sort's set-up costs more.)
+      for (std::size_t a = 1; a < kept; ++a) {
+        const std::uint32_t key = row[a];
+        std::size_t b = a;
+        for (; b > 0 && row[b - 1] > key; --b) row[b] = row[b - 1];
+        row[b] = key;
+      }
       row_count_[i] = static_cast<std::uint32_t>(out.size() - row_begin);
     }
 #pragma omp barrier
@@ -174,6 +192,7 @@ void NeighbourList::build(std::span<const Vec3> x, std::span<const double> radiu
     } else {
       std::fill(springs_.begin() + offsets_[begin], springs_.begin() + offsets_[end], Vec3{});
     }
+    block_neighbours_[t].swap(out);  // (its memory kept for the next build)
   }
   if (merge_rows || old_n == 0) return;
 
