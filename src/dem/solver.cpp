@@ -420,34 +420,45 @@ void Solver::prepare_thread_blocks() {
   const auto blocks = static_cast<std::size_t>(threads_);
   row_begin_.assign(blocks + 1, 0);
   touched_end_.assign(blocks, 0);
-  if (blocks > 1 && !offsets.empty()) {
-    // Balance the work between the blocks, with the cost model of the force pass's two loops
-    // (plan_pair_chunks): a row where at least dense_chunk_fraction of the entries touch runs the
-    // contact law on every entry, 3 per entry; a sparser one tests every entry and runs the law
-    // on the touching ones, 1 per entry and 3 per touching pair; 4 per row. Touching is judged at
-    // the positions of the last build (so that a resumed run, which has them, splits the same way
-    // and continues bit for bit). Two threads, measured against 4 per row and 3 per touching
-    // pair, which left the second thread of the settled bed (its top half, looser) about 7 % more
-    // to do: settled bed 2.46-2.49e7 against 2.38-2.43e7 particle-steps/s, the DPM paper bed's
-    // DEM 30.6-30.9 against 33.2-33.7 s per simulated second (bench/results/dem.md).
-    auto& weight = row_weight_;
-    weight.resize(n + 1);
+  // Per row, in one pass over the list: its entries' row (for the force pass's loop over
+  // entries) and how many of them touch at the positions of the last build (so that a resumed
+  // run, which has them, splits and plans the same way and continues bit for bit), for the
+  // split below and the chunk plan.
+  entry_row_.resize(neighbours.size());
+  row_touching_.resize(n);
+  if (!offsets.empty()) {
     const auto& p = particles_;
-    const double dense_fraction = settings_.dense_chunk_fraction;
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::size_t i = 0; i < n; ++i) {
-      std::uint64_t touching = 0;
+      std::uint32_t touching = 0;
       for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
         const std::uint32_t j = neighbours[k];
         const double reach = p.radius[i] + p.radius[j];
         if (norm2(image_(x_at_build_[j] - x_at_build_[i])) < reach * reach) ++touching;
+        entry_row_[k] = static_cast<std::uint32_t>(i);
       }
+      row_touching_[i] = touching;
+    }
+  }
+  if (blocks > 1 && !offsets.empty()) {
+    // Balance the work between the blocks, with the cost model of the force pass's two loops
+    // (plan_pair_chunks): a row where at least dense_chunk_fraction of the entries touch runs the
+    // contact law on every entry, 3 per entry; a sparser one tests every entry and runs the law
+    // on the touching ones, 1 per entry and 3 per touching pair; 4 per row. Two threads,
+    // measured against 4 per row and 3 per touching pair, which left the second thread of the
+    // settled bed (its top half, looser) about 7 % more to do: settled bed 2.46-2.49e7 against
+    // 2.38-2.43e7 particle-steps/s, the DPM paper bed's DEM 30.6-30.9 against 33.2-33.7 s per
+    // simulated second (bench/results/dem.md).
+    auto& weight = row_weight_;
+    weight.resize(n + 1);
+    const double dense_fraction = settings_.dense_chunk_fraction;
+    weight[0] = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t touching = row_touching_[i];
       const std::uint64_t entries = offsets[i + 1] - offsets[i];
       const bool dense = static_cast<double>(touching) >= dense_fraction * static_cast<double>(entries);
-      weight[i + 1] = 4 + (dense ? 3 * entries : entries + 3 * touching);
+      weight[i + 1] = weight[i] + 4 + (dense ? 3 * entries : entries + 3 * touching);  // cumulative
     }
-    weight[0] = 0;
-    for (std::size_t i = 0; i < n; ++i) weight[i + 1] += weight[i];  // cumulative
     for (std::size_t t = 1; t < blocks; ++t) {
       const std::uint64_t target = weight[n] * t / blocks;
       const auto it = std::lower_bound(weight.begin(), weight.end(), target);
@@ -456,13 +467,6 @@ void Solver::prepare_thread_blocks() {
     }
   }
   row_begin_[blocks] = static_cast<std::uint32_t>(n);
-  // The row of every list entry, for the force pass's loop over entries.
-  entry_row_.resize(neighbours.size());
-  if (!offsets.empty()) {
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (std::size_t i = 0; i < n; ++i)
-      std::fill(entry_row_.begin() + offsets[i], entry_row_.begin() + offsets[i + 1], static_cast<std::uint32_t>(i));
-  }
   plan_pair_chunks();
   spill_.resize(blocks);
   near_wall_begin_.assign(blocks + 1, 0);
@@ -487,10 +491,9 @@ void Solver::prepare_thread_blocks() {
 // same way and continues bit for bit).
 void Solver::plan_pair_chunks() {
   const auto offsets = list_.offsets();
-  const auto neighbours = list_.neighbours();
   const auto blocks = static_cast<std::size_t>(threads_);
-  const auto& radius = particles_.radius;
-  chunks_.assign(blocks, {});
+  chunks_.resize(blocks);
+  for (auto& plan : chunks_) plan.clear();  // (keeping their memory)
   scratch_.resize(blocks);
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::size_t t = 0; t < blocks; ++t) {
@@ -500,12 +503,7 @@ void Solver::plan_pair_chunks() {
       std::uint32_t ib = ia + 1;
       while (ib < row_begin_[t + 1] && offsets[ib + 1] - k0 <= pair_chunk) ++ib;
       std::uint32_t touching = 0;
-      for (std::uint32_t i = ia; i < ib; ++i)
-        for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-          const std::uint32_t j = neighbours[k];
-          const double reach = radius[i] + radius[j];
-          if (norm2(image_(x_at_build_[j] - x_at_build_[i])) < reach * reach) ++touching;
-        }
+      for (std::uint32_t i = ia; i < ib; ++i) touching += row_touching_[i];
       const std::uint32_t m = offsets[ib] - k0;
       chunks_[t].push_back({ia, ib, touching >= settings_.dense_chunk_fraction * m});
       largest = std::max(largest, m);
@@ -923,7 +921,7 @@ std::size_t Solver::bytes() const {
   b += near_wall_.capacity() * sizeof(std::uint32_t) + near_wall_bits_.capacity() * sizeof(std::uint64_t);
   b += row_weight_.capacity() * sizeof(std::uint64_t);
   for (const auto& buf : spill_) b += buf.capacity() * sizeof(Load);
-  b += entry_row_.capacity() * sizeof(std::uint32_t);
+  b += (entry_row_.capacity() + row_touching_.capacity()) * sizeof(std::uint32_t);
   for (const auto& plan : chunks_) b += plan.capacity() * sizeof(PairChunk);
   for (const auto& sc : scratch_)
     b += sc.hit.capacity() * sizeof(std::uint32_t) + sc.out.capacity() * sizeof(double);

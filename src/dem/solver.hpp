@@ -175,6 +175,7 @@ class Solver {
   std::vector<std::uint32_t> near_wall_begin_;  // per block, into near_wall_
   std::vector<std::vector<Load>> spill_;
   std::vector<std::uint32_t> entry_row_;  // the row (slot i) of each list entry
+  std::vector<std::uint32_t> row_touching_;  // per row, its entries touching at the last build
   // The force pass works on a block's rows in chunks of at most this many list entries (a longer
   // row alone), planned at each list build (plan_pair_chunks).
   static constexpr std::uint32_t pair_chunk = 256;
