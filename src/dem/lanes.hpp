@@ -21,8 +21,9 @@
 #include <immintrin.h>
 #endif
 
-// The 32-byte vector types are passed by value between always-inlined functions only; without
-// AVX GCC warns that such a signature would have a different ABI (it never becomes a call).
+// The 32- and 64-byte vector types are passed by value between always-inlined functions only;
+// without AVX GCC warns that such a signature would have a different ABI (it never becomes a
+// call).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
 
@@ -218,7 +219,8 @@ struct PairResult {
 
 /// The contact law of LinearSpringDashpotNormal, rotate_spring_into_plane and
 /// CoulombTangentialSpringDashpot (contact_law.hpp), the same operations in the same order, in
-/// every lane. With `separate_drift` the spring advances with the tangential part of the
+/// every lane, except that the two roots are taken as 1/sqrt and multiplied (rsqrt: within 2 ulp
+/// with AVX-512). With `separate_drift` the spring advances with the tangential part of the
 /// contact-point velocity of s.vd*, s.wd* (velocity Verlet's half step), otherwise with v_t.
 template <bool separate_drift>
 BEDMIX_LANE_INLINE PairResult pair_law(const PairState& s, Real eta_n, Real eta_t, const PairConstants& c) {
