@@ -22,10 +22,9 @@
 #endif
 
 // The 32- and 64-byte vector types are passed by value between always-inlined functions only;
-// without AVX GCC warns that such a signature would have a different ABI (it never becomes a
-// call).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
+// without AVX GCC warns (-Wpsabi, at the end of each translation unit that uses them) that such a
+// signature would have a different ABI. It never becomes a call, so the components that include
+// this header compile with -Wno-psabi (src/dem/CMakeLists.txt, tests/dem/CMakeLists.txt).
 
 namespace bedmix::dem::lanes {
 
@@ -267,5 +266,3 @@ BEDMIX_LANE_INLINE PairResult pair_law(const PairState& s, Real eta_n, Real eta_
 #undef BEDMIX_LANE_INLINE
 
 }  // namespace bedmix::dem::lanes
-
-#pragma GCC diagnostic pop
