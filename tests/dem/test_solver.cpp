@@ -238,6 +238,43 @@ TEST(Solver, DenseAndCompressedChunksGiveTheSameDynamics) {
   }
 }
 
+// A contact across a periodic face is the same contact as away from it (the force pass takes
+// the minimum image in its vector lanes): an oblique frictional collision of two spheres through
+// the x face of a fully periodic box, and the same collision in the middle of the box, give the
+// same velocities and spins afterwards, for every integrator.
+TEST(Solver, ContactAcrossAPeriodicFaceMatchesTheSameContactInside) {
+  for (const auto& [name, integrator] : integrators) {
+    const auto collide = [&](double x_left, double x_right) {
+      SolverSettings s;
+      s.domain.box = {{0.0, 0.0, 0.0}, {0.01, 0.01, 0.01}};
+      s.domain.periodic = {true, true, true};
+      s.gravity = {};
+      s.particle_contact = {7.0, 0.9, 0.4, 0.3};
+      s.integrator = integrator;
+      ParticleStore p;
+      p.add_sphere(0, 0, {x_left, 0.0052, 0.005}, {0.05, 0.0, 0.01}, 1e-3, 925.0);
+      p.add_sphere(1, 0, {x_right, 0.0048, 0.005}, {-0.05, 0.0, -0.01}, 1e-3, 925.0);
+      Solver solver(s, p);
+      for (int n = 0; n < 800; ++n) solver.step(1e-5);
+      return solver.particles();
+    };
+    // Through the face: the left sphere just inside the upper face, the right one just past
+    // the lower face (0.4 mm apart through it); inside: the same pair shifted by half the box.
+    const ParticleStore across = collide(0.0093, 0.0007);
+    const ParticleStore inside = collide(0.0043, 0.0057);
+    for (std::size_t k = 0; k < 2; ++k) {
+      const std::int64_t id = across.id[k];
+      const std::size_t m = inside.id[0] == id ? 0 : 1;
+      // (the positions differ by half the box, so their rounding does: 1e-10, not bits)
+      EXPECT_LT(norm(across.v[k] - inside.v[m]), 1e-10 * norm(inside.v[m])) << name;
+      EXPECT_LT(norm(across.omega[k] - inside.omega[m]), 1e-10 * norm(inside.omega[m])) << name;
+      const Vec3 v0 = k == 0 ? Vec3{0.05, 0.0, 0.01} : Vec3{-0.05, 0.0, -0.01};
+      EXPECT_GT(norm(across.v[k] - v0), 0.01) << name << ": the spheres did not collide";
+      EXPECT_GT(norm(inside.omega[m]), 1.0) << name << ": the contact should have set the spheres spinning";
+    }
+  }
+}
+
 // With one radius and one mass the force pass takes both as constants; otherwise it gathers the
 // radii and masses and computes each pair's dampings. The same dense lattice through both: one
 // particle made one ulp heavier takes the general path, which must give the same dynamics to
