@@ -96,7 +96,9 @@ struct CoulombTangentialSpringDashpot {
   double stiffness;  ///< k_t, N/m
   double damping;    ///< eta_t, kg/s
   double friction;   ///< mu
-  /// Branch-free (selects only), so that the solver's pair loop runs it in SIMD lanes.
+  /// Branch-free (selects only). The solver's pair loop runs the same law in vector lanes
+  /// (lanes::pair_law, held to this functor by tests/dem/test_lanes.cpp); the wall contacts and
+  /// the tests call this one.
   Vec3 operator()(Vec3& spring, const Vec3& tangential_velocity, double normal_force) const {
     Vec3 f = -stiffness * spring - damping * tangential_velocity;
     const double limit = friction * std::fabs(normal_force);

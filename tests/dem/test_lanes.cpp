@@ -60,8 +60,8 @@ Vec3 random_vector(Rng& rng, double scale) {
   return {rng.uniform(-scale, scale), rng.uniform(-scale, scale), rng.uniform(-scale, scale)};
 }
 
-// Contacts of 0.5-0.6 mm spheres: centres 0.9-1.1 of their reach apart (about half touching, none
-// within 1e-9 of the edge), speeds up to 0.1 m/s, springs up to 3e-5 m (so that both sticking and
+// Contacts of spheres of radius 0.5-0.6 mm: centres 0.9-1.1 of their reach apart (about half
+// touching, none within a relative 1e-6 of the reach), speeds up to 0.1 m/s, springs up to 3e-5 m (so that both sticking and
 // sliding contacts occur for mu = 0.1).
 std::vector<Contact> random_contacts(std::size_t count, std::uint64_t seed) {
   Rng rng(seed);
