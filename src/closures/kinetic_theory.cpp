@@ -61,6 +61,16 @@ void validate(const GranularMaterial& m, std::string_view where) {
           "random close packing of spheres is about 0.64");
 }
 
+double jenkins_zhang_effective_restitution(double e, double mu, std::string_view where) {
+  require(std::isfinite(mu) && mu >= 0.0 && mu <= jenkins_zhang_max_friction,
+          "particle friction coefficient must lie in [0, pi/18 = 0.1745] for the Jenkins-Zhang effective "
+          "restitution, got " + std::to_string(mu),
+          where,
+          "the expansion is of second order in mu and turns back up beyond pi/18; for rougher particles give "
+          "an effective restitution directly and leave the friction at 0");
+  return e - 0.5 * pi * mu + 4.5 * mu * mu;
+}
+
 double lun_solids_pressure(const GranularMaterial& m, double a, double theta, double g0) {
   theta = std::max(theta, 0.0);  // a solver iterate may undershoot; never a NaN
   return a * m.particle_density * theta * (1.0 + 2.0 * (1.0 + m.restitution) * a * g0);

@@ -27,6 +27,18 @@ struct GranularMaterial {
 /// Throws bedmix::Error (naming `where`) when a property is out of its physical range.
 void validate(const GranularMaterial& material, std::string_view where = {});
 
+/// Largest Coulomb friction coefficient for which jenkins_zhang_effective_restitution applies: its
+/// second-order expansion in mu has its minimum at mu = pi/18 and would make rougher spheres more
+/// elastic beyond it.
+inline constexpr double jenkins_zhang_max_friction = 0.17453292519943295;  // pi / 18
+
+/// Effective restitution coefficient of nearly elastic spheres with Coulomb friction mu, for use in
+/// a smooth-sphere kinetic theory: e_eff = e - (pi/2) mu + (9/2) mu^2 (Jenkins & Zhang, Phys. Fluids
+/// 14 (2002) 1228, small mu). Held against this code's DEM in homogeneous cooling (tests/dem/
+/// slow_bulk.cpp: within 0.002 at mu = 0.05 and 0.1 for e = 0.97, e_t = 0.33; docs/tfm.md).
+/// Throws an input Error (naming `where`) for mu outside [0, jenkins_zhang_max_friction].
+double jenkins_zhang_effective_restitution(double restitution, double friction, std::string_view where = {});
+
 /// A closure of the form f(material, a, Theta, g0): pressure (Pa), viscosities (Pa s), conductivity
 /// (kg m-1 s-1, so that the flux is q = -kappa grad Theta).
 using GranularClosureFn = double (*)(const GranularMaterial&, double solids_fraction,

@@ -38,6 +38,13 @@ TfmCase read_tfm_case(const config::Table& root) {
   s.solids.particle_diameter = solids.number("diameter", 1e-3, Range::open(0.0, 0.1));
   s.solids.particle_density = solids.number("density", 925.0, Range::open(0.0, 3e4));
   s.solids.restitution = solids.number("restitution", 0.9, Range::open_closed(0.0, 1.0));
+  // The particles' Coulomb friction (the DEM's contact.friction): a smooth-sphere kinetic theory
+  // takes it through the Jenkins-Zhang effective restitution of the normal one (docs/tfm.md
+  // section 9). 0 leaves `restitution` as it is.
+  const double friction = solids.number("friction", 0.0, Range::closed(0.0, closures::jenkins_zhang_max_friction));
+  if (friction > 0.0)
+    s.solids.restitution =
+        closures::jenkins_zhang_effective_restitution(s.solids.restitution, friction, solids.where("friction"));
   s.solids.max_packing = solids.number("max_packing", 0.63, Range::open(0.0, 0.74));
   c.bed_height = solids.number("bed_height", 0.025, Range::open_closed(0.0, size.z));
   c.bed_solids_fraction = solids.number("bed_solids_fraction", 0.58, Range::open(0.0, s.solids.max_packing));

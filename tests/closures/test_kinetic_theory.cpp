@@ -166,6 +166,28 @@ TEST(KineticTheory, ValidateRejectsUnphysicalMaterial) {
   }
 }
 
+// Jenkins & Zhang (2002): e_eff = e - (pi/2) mu + (9/2) mu^2, by hand for the paper's DEM particles
+// (e_n 0.97, mu 0.1): 0.97 - 0.1570796 + 0.045 = 0.8579204. The DEM's own cooling rate is the check
+// against an answer not chosen here (tests/dem/slow_bulk.cpp).
+TEST(KineticTheory, JenkinsZhangEffectiveRestitution) {
+  EXPECT_NEAR(jenkins_zhang_effective_restitution(0.97, 0.1), 0.8579204, 1e-7);
+  EXPECT_EQ(jenkins_zhang_effective_restitution(0.9, 0.0), 0.9);
+  EXPECT_NEAR(jenkins_zhang_max_friction, std::numbers::pi / 18.0, 1e-16);
+  // the expansion's minimum: rougher spheres must not come out more elastic
+  const double at_min = jenkins_zhang_effective_restitution(0.97, jenkins_zhang_max_friction);
+  EXPECT_LT(at_min, jenkins_zhang_effective_restitution(0.97, 0.17));
+  for (double bad : {-0.01, 0.2, static_cast<double>(NAN)}) {
+    try {
+      jenkins_zhang_effective_restitution(0.97, bad, "case.toml:12, [solids] friction");
+      FAIL() << "expected an error for mu = " << bad;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), "case.toml:12, [solids] friction");
+      EXPECT_NE(std::string(e.what()).find("pi/18"), std::string::npos);
+      EXPECT_FALSE(e.hint().empty());
+    }
+  }
+}
+
 TEST(KineticTheory, HaffTimeIsInfiniteForElasticParticles) {
   GranularMaterial elastic = paper_solids;
   elastic.restitution = 1.0;

@@ -54,6 +54,23 @@ TEST(TfmCase, KineticTheoryPresetIsChosenByName) {
   EXPECT_EQ(c.settings.kinetic_theory.conductivity, &closures::nieuwland_conductivity);
 }
 
+// solids.friction: the kinetic theory takes the Jenkins-Zhang effective restitution of the normal one.
+TEST(TfmCase, ParticleFrictionGivesTheEffectiveRestitution) {
+  auto file = config::CaseFile::from_file(paper_case);
+  file.set("solids.restitution=0.97");
+  file.set("solids.friction=0.1");
+  EXPECT_NEAR(read_tfm_case(file.root()).settings.solids.restitution, 0.8579204, 1e-7);
+  file.set("solids.friction=0.0");
+  EXPECT_EQ(read_tfm_case(file.root()).settings.solids.restitution, 0.97);
+  file.set("solids.friction=0.3");
+  try {
+    read_tfm_case(file.root());
+    FAIL() << "expected an input error";
+  } catch (const Error& e) {
+    EXPECT_NE(e.where().find("friction"), std::string::npos) << e.where();
+  }
+}
+
 TEST(TfmCase, PressureOverrideChangesDensityAndVelocity) {
   auto file = config::CaseFile::from_file(paper_case);
   file.set("gas.pressure=6.4e6");
