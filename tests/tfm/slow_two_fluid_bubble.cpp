@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "closures/drag.hpp"
+#include "closures/kinetic_theory.hpp"
 #include "core/box.hpp"
 #include "fluid/gas.hpp"
 #include "tfm/two_fluid.hpp"
@@ -88,6 +89,8 @@ TwoFluidSettings bubble_settings(Emulsion emulsion) {
   TwoFluidSettings s;
   s.gas_density = fluid::ideal_gas_density(2e5, 293.15);
   s.drag = closures::drag_law("beetstra_2007");
+  // the paper case's particles: e_n 0.97 and friction 0.1 through the effective restitution (0.858)
+  s.solids.restitution = closures::jenkins_zhang_effective_restitution(0.97, 0.1);
   if (emulsion == Emulsion::kinetic_only) {
     s.frictional_pressure = closures::frictional_pressure("none");
   } else {
