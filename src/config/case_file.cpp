@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -86,29 +87,67 @@ std::string Table::key_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
+std::pair<const void*, std::string> Table::locate(std::string_view key) const {
+  std::string path = key_path(key);
+  const toml::node* node = table_ ? as_table(table_)->get(key) : nullptr;
+  if (node) return {node, path};
+  for (const KeyRename& r : file_->renames_)
+    if (r.new_key == path)
+      if (const void* old = file_->find(std::string(r.old_key))) return {old, std::string(r.old_key)};
+  return {nullptr, path};
+}
+
 const void* Table::get(std::string_view key) const {
-  file_->mark(key_path(key));
-  if (!table_) return nullptr;
-  return as_table(table_)->get(key);
+  const std::string path = key_path(key);
+  file_->mark(path);
+  const auto [node, at] = locate(key);
+  if (!node || at == path) {
+    if (node)  // given under its name: an old name given as well is one value too many
+      for (const KeyRename& r : file_->renames_)
+        if (r.new_key == path)
+          if (const void* old = file_->find(std::string(r.old_key)))
+            throw Error(fmt::format("both {} and its old name {} are given", path, r.old_key),
+                        fmt::format("{} and {}", file_->origin(path, node), file_->origin(std::string(r.old_key), old)),
+                        fmt::format("remove {}", r.old_key));
+    return node;
+  }
+  // An old name: mark it (and the tables above it) as read, and warn once.
+  for (std::size_t dot = at.find('.'); dot != std::string::npos; dot = at.find('.', dot + 1)) file_->mark(at.substr(0, dot));
+  file_->mark(at);
+  if (file_->warned_.insert(at).second)
+    file_->add_warning(fmt::format("{}: {} is the old name of {}; rename it (the old name still works for now; "
+                                   "docs/case-files.md, \"Renamed keys\")", file_->origin(at, node), at, path));
+  return node;
 }
 
 bool Table::has(std::string_view key) const { return get(key) != nullptr; }
 
+std::string CaseFile::origin(const std::string& path, const void* node) const {
+  if (auto it = overrides_.find(path); it != overrides_.end()) return "--set " + it->second;
+  const toml::node* n = as_node(node);
+  if (n && n->source().begin.line > 0)
+    return fmt::format("{}:{}:{}", source_name_, n->source().begin.line, n->source().begin.column);
+  return {};
+}
+
 std::string Table::where(std::string_view key) const {
   const std::string path = key_path(key);
-  if (auto it = file_->overrides_.find(path); it != file_->overrides_.end()) {
-    return fmt::format("--set {} (key {})", it->second, path);
+  const auto [node, at] = locate(key);
+  const std::string key_text = at == path ? path : fmt::format("{}, the old name of {}", at, path);
+  if (auto it = file_->overrides_.find(at); it != file_->overrides_.end()) {
+    return fmt::format("--set {} (key {})", it->second, key_text);
   }
-  const toml::node* node = table_ ? as_table(table_)->get(key) : nullptr;
-  if (node && node->source().begin.line > 0) {
-    return fmt::format("{}:{}:{} (key {})", file_->source_name_, node->source().begin.line,
-                       node->source().begin.column, path);
-  }
-  return fmt::format("{} (key {})", file_->source_name_, path);
+  const std::string origin = file_->origin(at, node);
+  if (!origin.empty()) return fmt::format("{} (key {})", origin, key_text);
+  return fmt::format("{} (key {})", file_->source_name_, key_text);
 }
 
 void Table::fail(std::string_view key, const std::string& problem, const std::string& hint) const {
   throw Error(problem, where(key), hint);
+}
+
+void Table::warn(std::string_view key, const std::string& problem) const {
+  file_->add_warning(fmt::format("{}: {}", where(key), problem));
 }
 
 namespace {
@@ -409,6 +448,29 @@ void CaseFile::set(std::string_view assignment) {
 }
 
 Table CaseFile::root() { return Table(this, &doc_->root, ""); }
+
+void CaseFile::accept_old_names(std::span<const KeyRename> renames) {
+  for (const KeyRename& r : renames) {
+    const bool known = std::any_of(renames_.begin(), renames_.end(), [&](const KeyRename& k) {
+      return k.old_key == r.old_key && k.new_key == r.new_key;
+    });
+    if (!known) renames_.push_back(r);
+  }
+}
+
+void CaseFile::add_warning(std::string warning) const { warnings_.push_back(std::move(warning)); }
+
+const void* CaseFile::find(const std::string& path) const {
+  const toml::node* node = nullptr;
+  const toml::table* table = &doc_->root;
+  for (const auto part : split(path, '.')) {
+    if (!table) return nullptr;
+    node = table->get(part);
+    if (!node) return nullptr;
+    table = node->as_table();
+  }
+  return node;
+}
 
 std::vector<std::string> CaseFile::unused_keys() const {
   std::vector<std::string> out;

@@ -5,6 +5,10 @@
 // done, CaseFile::check_unused() reports every key the file has that no reader asked for, with the
 // nearest valid key of the same table, so that a misspelt key cannot pass silently (after AMReX's
 // and PETSc's unused-option reports).
+//
+// A key renamed in the case schema keeps working under its old name for a while: the readers list
+// the renames (CaseFile::accept_old_names), a reader asking for the new key gets the old one's
+// value, and the file collects a warning naming where the old key stands (CaseFile::warnings()).
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -14,6 +18,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -41,6 +46,12 @@ struct Range {
 };
 
 class CaseFile;
+
+/// A key of the case schema that was renamed: dotted paths, e.g. {"time.dt", "time.step"}.
+struct KeyRename {
+  std::string_view old_key;
+  std::string_view new_key;
+};
 
 /// A view of one table of a case file ("", "particles", "particles.fill", ...).
 class Table {
@@ -81,16 +92,25 @@ class Table {
   /// An array of tables ([[walls.plane]]); empty when absent.
   std::vector<Table> tables(std::string_view key) const;
 
-  /// "case.toml:12:7 (time.dt)": where the key's value stands, for error messages.
+  /// "case.toml:12:7 (key time.step)": where the key's value stands, for error messages.
   std::string where(std::string_view key) const;
   /// Throws an input Error about `key` of this table.
   [[noreturn]] void fail(std::string_view key, const std::string& problem, const std::string& hint = {}) const;
+  /// Collects a warning about `key` of this table (CaseFile::warnings()), with its place in the file.
+  void warn(std::string_view key, const std::string& problem) const;
+
+  /// The case file this table belongs to.
+  CaseFile& file() const { return *file_; }
 
  private:
   friend class CaseFile;
   Table(CaseFile* file, void* table, std::string path) : file_(file), table_(table), path_(std::move(path)) {}
-  /// The node of `key` (a toml::node*), marking the key as asked for; null when absent.
+  /// The node of `key` (a toml::node*), marking the key as asked for; null when absent. When the
+  /// key is absent but an old name of it is given, that one's node (and a warning).
   const void* get(std::string_view key) const;
+  /// The node of `key` as the file has it, under its name or an old one (without marking or warning),
+  /// and the dotted path it stands at.
+  std::pair<const void*, std::string> locate(std::string_view key) const;
 
   CaseFile* file_;
   void* table_;  // the toml::table viewed, or null when the file has no such table
@@ -115,6 +135,14 @@ class CaseFile {
 
   Table root();
 
+  /// Reads each `old_key` as its `new_key` from now on: a reader asking for the new key gets the
+  /// old key's value when only that is given (with a warning naming file:line, the old and the new
+  /// name), and an input Error when both are given. The strings must outlive the file.
+  void accept_old_names(std::span<const KeyRename> renames);
+  /// The warnings collected while reading (old key names, questionable values), in order.
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  void add_warning(std::string warning) const;
+
   /// Throws an input Error listing every key present in the case that no reader asked for.
   void check_unused() const;
   /// Every key present in the case that no reader asked for, with its location and a suggestion.
@@ -129,6 +157,10 @@ class CaseFile {
   friend class Table;
   CaseFile();
   void mark(const std::string& path) const { queried_.insert(path); }
+  /// The node at a dotted path of plain keys (no array indices); null when absent.
+  const void* find(const std::string& path) const;
+  /// "case.toml:12:7" or "--set a.b=1": where the value of `path` comes from; empty when unknown.
+  std::string origin(const std::string& path, const void* node) const;
 
   std::string source_name_;
   std::filesystem::path directory_;
@@ -136,6 +168,9 @@ class CaseFile {
   std::unique_ptr<Document> doc_;
   mutable std::set<std::string> queried_;
   std::map<std::string, std::string> overrides_;  // dotted path -> the --set text that gave it
+  std::vector<KeyRename> renames_;
+  mutable std::vector<std::string> warnings_;
+  mutable std::set<std::string> warned_;  // old keys already warned about
 };
 
 }  // namespace bedmix::config

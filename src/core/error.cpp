@@ -24,8 +24,15 @@ int Error::exit_code() const noexcept {
     case ErrorKind::input: return 2;
     case ErrorKind::diverged: return 3;
     case ErrorKind::runtime: return 1;
+    case ErrorKind::internal: return 1;
   }
   return 1;
+}
+
+Error internal_error(std::string what, std::string where) {
+  return Error("internal error: " + what, std::move(where),
+               "this is a bug (a caller passed values its case reader should have refused); please report it with the case",
+               ErrorKind::internal);
 }
 
 Error Error::with_context(const std::string& outer) const {

@@ -129,5 +129,57 @@ TEST(CaseFile, RelativeFilesResolveAgainstTheCaseFolder) {
   EXPECT_EQ(*c.root().table("particles").file_path("file"), std::filesystem::path("cases/p.csv"));
 }
 
+constexpr KeyRename test_renames[] = {{"time.dt", "time.step"}, {"time.snapshot_interval", "output.every"}};
+
+TEST(CaseFile, AnOldKeyNameIsReadAsTheNewOneWithAWarning) {
+  auto c = CaseFile::from_string("[time]\nend = 1\ndt = 2e-5\nsnapshot_interval = 0.01\n", "case.toml");
+  c.accept_old_names(test_renames);
+  EXPECT_DOUBLE_EQ(c.root().table("time").number("step", Range::positive()), 2e-5);
+  EXPECT_DOUBLE_EQ(c.root().table("output").number("every", 1.0), 0.01);  // into another table
+  EXPECT_DOUBLE_EQ(c.root().table("time").number("end"), 1.0);
+  EXPECT_NO_THROW(c.check_unused());
+  ASSERT_EQ(c.warnings().size(), 2u);
+  const std::string& w = c.warnings()[0];
+  EXPECT_NE(w.find("case.toml:3:"), std::string::npos) << w;
+  EXPECT_NE(w.find("time.dt is the old name of time.step"), std::string::npos) << w;
+  EXPECT_NE(w.find("docs/case-files.md"), std::string::npos) << w;
+  EXPECT_NE(c.warnings()[1].find("time.snapshot_interval is the old name of output.every"), std::string::npos)
+      << c.warnings()[1];
+  c.root().table("time").number("step");  // asked again: no second warning
+  EXPECT_EQ(c.warnings().size(), 2u);
+}
+
+TEST(CaseFile, AnOldKeyNameOutOfRangeIsReportedAtItsPlace) {
+  auto c = CaseFile::from_string("[time]\ndt = -1\n", "case.toml");
+  c.accept_old_names(test_renames);
+  const auto msg = message_of([&] { c.root().table("time").number("step", Range::positive()); });
+  EXPECT_NE(msg.find("case.toml:2:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("time.dt, the old name of time.step"), std::string::npos) << msg;
+}
+
+TEST(CaseFile, BothTheOldAndTheNewNameIsAnError) {
+  auto c = CaseFile::from_string("[time]\ndt = 2e-5\nstep = 1e-5\n", "case.toml");
+  c.accept_old_names(test_renames);
+  const auto msg = message_of([&] { c.root().table("time").number("step"); });
+  EXPECT_NE(msg.find("both time.step and its old name time.dt"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("remove time.dt"), std::string::npos) << msg;
+}
+
+TEST(CaseFile, AnOldNameSetOnTheCommandLineWorksToo) {
+  auto c = CaseFile::from_string("[time]\nend = 1\n", "case.toml");
+  c.accept_old_names(test_renames);
+  c.set("time.dt=3e-5");
+  EXPECT_DOUBLE_EQ(c.root().table("time").number("step"), 3e-5);
+  ASSERT_EQ(c.warnings().size(), 1u);
+  EXPECT_NE(c.warnings()[0].find("--set time.dt=3e-5"), std::string::npos) << c.warnings()[0];
+}
+
+TEST(CaseFile, WithoutTheRenameTheOldKeyIsUnknown) {
+  auto c = CaseFile::from_string("[time]\ndt = 2e-5\n", "case.toml");
+  EXPECT_DOUBLE_EQ(c.root().table("time").number("step", 1e-5), 1e-5);
+  const auto msg = message_of([&] { c.check_unused(); });
+  EXPECT_NE(msg.find("time.dt"), std::string::npos) << msg;
+}
+
 }  // namespace
 }  // namespace bedmix::config
