@@ -34,8 +34,8 @@ dumps), over the time window [--from, --to] (default 0.5 s to the end of the run
 4. Pressure drop: mean and standard deviation (the rms about the mean) of pressure_drop_Pa of
    timeseries.csv over the window, and the bed weight less buoyancy per bottom area,
    (rho_s - rho_g) g V_s / A, rho_g = p M / (R T) (M = 0.02897 kg/mol, R = 8.314462618 J/mol/K; p and
-   T from case.toml), g the case's [gravity] g (two-fluid: bedmix uses standard gravity 9.80665;
-   CFD-DEM default 9.81), V_s the mean of solids_volume_m3 over the window (CFD-DEM: the particles'
+   T from case.toml), g the case's [gravity] g (default standard gravity 9.80665 in every model),
+   V_s the mean of solids_volume_m3 over the window (CFD-DEM: the particles'
    volume in the first dump), A the domain's x-y area.
 5. Mixing indices at --mixing-at times (default 1, 2 s): the mean of mixing.csv over +- 0.025 s of
    each time for every method and axis present (scripts/mixing_progress.py's values_at).
@@ -73,7 +73,6 @@ import mixing_progress
 MOLAR_MASS_AIR = 0.02897  # kg/mol
 GAS_CONSTANT = 8.314462618  # J/(mol K)
 STANDARD_GRAVITY = 9.80665  # what bedmix's two-fluid model uses (src/core/constants.hpp)
-DPM_DEFAULT_GRAVITY = 9.81  # src/sim/dem_case.cpp's default of [gravity] g
 MIXING_HALF_WIDTH = 0.025  # s
 PLOT_MIN_SOLIDS_FRACTION = 0.05
 # A frame written up to this after a time counts as at that time: bedmix writes its outputs at the
@@ -396,12 +395,13 @@ def pressure_indicators(run, model, case, series, dump_volume, a):
     try:
         gas, domain = case["gas"], case["domain"]
         rho_g = gas["pressure"] * MOLAR_MASS_AIR / (GAS_CONSTANT * gas["temperature"])
-        rho_s = case["solids"]["density"] if model == "tfm" else case["particles"]["density"]
+        # [particles] density in every model (before the one schema, a TFM case had [solids] density)
+        rho_s = case["particles"]["density"] if "density" in case.get("particles", {}) else case["solids"]["density"]
         size = domain["size"] if "size" in domain else [u - l for u, l in zip(domain["upper"], domain["lower"])]
     except (KeyError, TypeError) as e:
         out["note"] = f"case.toml has no {e}: no bed weight"
         return out
-    g = abs(case["gravity"]["g"][2]) if "gravity" in case else (STANDARD_GRAVITY if model == "tfm" else DPM_DEFAULT_GRAVITY)
+    g = abs(case["gravity"]["g"][2]) if "gravity" in case else STANDARD_GRAVITY
     if model == "tfm":
         volumes = [r["solids_volume_m3"] for r in (window or series)] if "solids_volume_m3" in series[0] else []
         try:

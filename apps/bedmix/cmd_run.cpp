@@ -44,6 +44,9 @@ extern "C" void request_stop(int) { stop_requested.store(true); }
 
 /// The end of a run's report: how far mixing got and what t95 the fits give or promise; the full
 /// table of mixing times (with each refusal's reason) is in mixing_times.csv and log.txt.
+/// A warning about the case (an old key name, overlapping particles), printed as soon as it is read.
+void print_case_warning(const std::string& w) { fmt::print(stderr, "bedmix: warning: {}\n", w); }
+
 void print_mixing(const std::vector<io::FittedCurve>& curves, const char* of_what) {
   if (curves.empty()) return;
   fmt::print("\nhow far the {} mixed: {}", of_what, io::mixing_progress_summary(curves));
@@ -55,6 +58,7 @@ void run_tfm(config::CaseFile& file, const std::filesystem::path& out_dir, bool 
   sim::TfmRunOptions options;
   options.out_dir = out_dir;
   options.progress = &progress;
+  options.warning = print_case_warning;
   options.resume = resume;
   options.pictures = pictures;
   options.stop_requested = &stop_requested;
@@ -154,6 +158,7 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
   options.resume = !args.resume.empty();
   options.pictures = !args.no_pictures;
   options.progress = &progress;
+  options.warning = print_case_warning;
   options.stop_requested = &stop_requested;
   sim::DpmRunResult coupled_result;
   if (coupled) coupled_result = sim::run_dpm_case(file, options);

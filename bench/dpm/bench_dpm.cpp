@@ -4,8 +4,8 @@
 //   bench_dpm paper [PRESSURE_PA] [SETTLE_S] [WARM_S] [MEASURE_S] [GAS_OUTER_ITERATIONS] [PRESSURE_SOLVER]
 //       cases/paper/dpm.toml (18,000 particles, 10 x 10 x 60 cells) at PRESSURE (2e5): settle (DEM
 //       alone), run WARM_S with the gas on, then time MEASURE_S. GAS_OUTER_ITERATIONS > 0: at most
-//       that many outer iterations per gas step, the last accepted (dpm.gas_require_convergence =
-//       false); 0: the case's. PRESSURE_SOLVER: dpm.gas_pressure_solver (default or "case": the case's).
+//       that many outer iterations per gas step, the last accepted (numerics.require_convergence =
+//       false); 0: the case's. PRESSURE_SOLVER: numerics.pressure_solver (default or "case": the case's).
 //       Further arguments KEY=VALUE are set in the case as `bedmix run --set` would (e.g. dem.skin=2e-4).
 //   bench_dpm scale [PARTICLES] [GAS_STEPS]
 //       a lattice bed of PARTICLES 1 mm spheres (1,000,000: 100^3 in 0.1 x 0.1 x 0.1 m of a 0.1 x 0.1 x
@@ -91,10 +91,10 @@ int paper(double pressure, double settle, double warm, double measure, int outer
   file.set(fmt::format("gas.pressure={}", pressure));
   for (const std::string& o : overrides) file.set(o);
   if (outer > 0) {
-    file.set(fmt::format("dpm.gas_outer_iterations={}", outer));
-    file.set("dpm.gas_require_convergence=false");
+    file.set(fmt::format("numerics.max_outer_iterations={}", outer));
+    file.set("numerics.require_convergence=false");
   }
-  if (!pressure_solver.empty()) file.set(fmt::format("dpm.gas_pressure_solver=\"{}\"", pressure_solver));
+  if (!pressure_solver.empty()) file.set(fmt::format("numerics.pressure_solver=\"{}\"", pressure_solver));
   sim::DpmCase d = sim::read_dpm_case(file);
   dem::Solver dem_solver(d.dem.solver, std::move(d.dem.particles));
   const auto t0 = Clock::now();
@@ -135,7 +135,7 @@ int scale(long particles, long steps) {
 lower = [0.0, 0.0, 0.0]
 upper = [{0}, {0}, {1}]
 [time]
-dt = 2e-5
+step = 2e-5
 end = 1.0
 [particles]
 diameter = 1e-3

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "config/case_file.hpp"
+#include "sim/tfm_case.hpp"
 #include "tfm/tfm_case.hpp"
 #include "tfm/two_fluid.hpp"
 
@@ -16,7 +17,7 @@ void BM_PaperBedTwoBar(benchmark::State& bench) {
   using namespace bedmix;
   auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml");
   if (bench.range(0) > 0) file.set("numerics.max_outer_iterations=" + std::to_string(bench.range(0)));
-  const tfm::TfmCase c = tfm::read_tfm_case(file.root());
+  const tfm::TfmCase c = sim::read_tfm_case(file.root());
   tfm::TwoFluidSolver solver(c.grid, c.settings);
   tfm::TwoFluidState st = solver.initial_bed(c.bed_height, c.bed_solids_fraction);
   solver.advance_to(st, 0.01);

@@ -134,26 +134,25 @@ Solver::Solver(SolverSettings settings, ParticleStore particles)
 }
 
 TimeStepHealth Solver::check_time_step(double dt) const {
+  // The case reader refuses both (sim::check_time_step, at time.step's place in the file).
   if (!(dt > 0.0) || !std::isfinite(dt))
-    throw Error(fmt::format("the time step must be a positive number of seconds, got {}", dt), "time.dt",
-                "give e.g. dt = 1e-5");
+    throw internal_error(fmt::format("the DEM time step must be a positive number of seconds, got {}", dt),
+                         "dem::Solver::check_time_step");
   TimeStepHealth h;
   h.contact_time = contact_time_;
   h.ratio = dt / contact_time_;
   if (dt > largest_stable_step())
-    throw Error(fmt::format("time step {:.4g} s is above a fifth of the contact time t_c = {:.4g} s; "
-                            "contacts would not be resolved", dt, contact_time_),
-                "time.dt",
-                fmt::format("use dt <= {:.4g} s (t_c/5, the largest stable step); t_c/20 = {:.4g} s is safe",
-                            largest_stable_step(), contact_time_ / 20.0));
+    throw internal_error(fmt::format("time step {:.4g} s is above the largest stable step t_c/5 = {:.4g} s", dt,
+                                     largest_stable_step()),
+                         "dem::Solver::check_time_step");
   h.suspect = dt > contact_time_ / 20.0;
   return h;
 }
 
 void Solver::advance(double dt_fluid, int substeps) {
   if (substeps < 1)
-    throw Error(fmt::format("a fluid step needs at least one DEM sub-step, got {}", substeps), "dem.substeps",
-                "give substeps >= 1");
+    throw internal_error(fmt::format("a fluid step needs at least one DEM sub-step, got {}", substeps),
+                         "dem::Solver::advance (the case's dpm.substeps)");
   const double dt = dt_fluid / substeps;
   for (int s = 0; s < substeps;) s += run_steps(dt, substeps - s);
 }

@@ -52,19 +52,15 @@ CoupledSolver::CoupledSolver(const fluid::Grid& grid, const fluid::Boundaries& b
       substeps_(dem_substeps) {
   coupling_.validate();
   if (dem_substeps < 1)
-    throw Error("dem substeps = " + std::to_string(dem_substeps) + " must be at least 1", "[dpm] substeps",
-                "set the number of DEM steps per gas step");
-  if (std::abs(gas.density - coupling.gas_density) > 1e-12 * gas.density ||
-      std::abs(gas.viscosity - coupling.gas_viscosity) > 1e-12 * gas.viscosity)
-    throw Error("the gas solver and the coupling use different gas properties", "[dpm]",
-                "give both the same density and viscosity");
+    throw internal_error("dem substeps = " + std::to_string(dem_substeps) + " must be at least 1 (case key dpm.substeps)",
+                         "dpm::CoupledSolver");
   stencils_.compute(grid_, boundaries_, dem_.particles());
   map_porosity(grid_, boundaries_, dem_.particles(), stencils_, coupling_, porosity_);
 }
 
 CoupledStepReport CoupledSolver::step(double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt))
-    throw Error("gas time step must be positive", "[dpm] dt", "set a positive time step");
+    throw internal_error("gas time step must be positive (dpm.substeps * time.step)", "dpm::CoupledSolver::step");
   dem::ParticleStore& particles = dem_.particles();
   const std::size_t n = particles.size();
   CoupledStepReport report;
@@ -80,7 +76,7 @@ CoupledStepReport CoupledSolver::step(double dt) {
     if (p < pressure_force_.size()) other_force_[p] += pressure_force_[p];
   }
   map_drag(grid_, particles, stencils_, porosity_new_, state_.velocity, dem_.settings().gravity, other_force_, dt,
-           coupling_, last_);
+           coupling_, {gas_.settings().density, gas_.settings().viscosity}, last_);
   const fluid::PhaseCoupling phase{&porosity_, &porosity_new_, &last_.drag, &last_.drag_times_solids_velocity};
   report.mapping_seconds = seconds_since(clock);
   report.mapping_cpu_seconds = cpu_now() - cpu;

@@ -425,22 +425,16 @@ fluid::Field map_solids_volume(const Grid& grid, const fluid::Boundaries& bc, co
 }
 
 void CouplingSettings::validate() const {
-  const std::string where = "[dpm]";
+  // A contract: sim::read_dpm_case refuses each of these at its key of [dpm].
+  const std::string where = "dpm::CouplingSettings";
   if (!(porosity_floor > 0.0 && porosity_floor < 1.0))
-    throw Error("porosity_floor = " + std::to_string(porosity_floor) + " is outside (0, 1)", where,
-                "use a value below the packed-bed voidage, e.g. 0.3");
-  if (!(gas_density > 0.0) || !std::isfinite(gas_density))
-    throw Error("gas density must be positive", where, "set the gas density in kg/m3");
-  if (!(gas_viscosity > 0.0) || !std::isfinite(gas_viscosity))
-    throw Error("gas viscosity must be positive", where, "set the gas viscosity in Pa s");
+    throw internal_error("porosity_floor = " + std::to_string(porosity_floor) + " is outside (0, 1)", where);
   if (!(diffusion_length >= 0.0) || !std::isfinite(diffusion_length))
-    throw Error("diffusion_length must be zero (tent kernel) or positive", where, "give a length in m, e.g. 3 d_p");
+    throw internal_error("diffusion_length must be zero (tent kernel) or positive", where);
   if (coarsening < 1)
-    throw Error("coarsening = " + std::to_string(coarsening) + " must be at least 1", where,
-                "give the gas cells per coarse cell and axis, e.g. 2 (1: no two-grid mapping)");
+    throw internal_error("coarsening = " + std::to_string(coarsening) + " must be at least 1", where);
   if (coarsening > 1 && diffusion_length > 0.0)
-    throw Error("the two-grid mapping and the diffused mapping cannot be combined", where,
-                "choose one porosity_mapping");
+    throw internal_error("the two-grid mapping and the diffused mapping cannot be combined", where);
 }
 
 double mapped_solids_volume(const Grid& grid, const dem::ParticleStore& particles) {
@@ -486,7 +480,8 @@ Vec3 interpolate_pressure_gradient(const Grid& grid, const fluid::Boundaries& bc
 
 void map_drag(const Grid& grid, const dem::ParticleStore& particles, const ParticleStencils& stencils,
               const Field& porosity, const FaceField& gas_velocity, const Vec3& gravity,
-              const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings, DragFields& out) {
+              const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings,
+              const fluid::GasProperties& gas, DragFields& out) {
   const closures::DragLaw law = closures::drag_law(settings.drag);
   for (int a = 0; a < 3; ++a) {
     const std::size_t size = fluid::face_layout(grid, a).size();
@@ -532,8 +527,8 @@ void map_drag(const Grid& grid, const dem::ParticleStore& particles, const Parti
                       Vec3 v = particles.v[p];
                       if (grid.dimension == 2) v.y = 0.0;
                       const double diameter = 2.0 * particles.radius[p];
-                      const double beta = closures::drag_coefficient(law, solids, settings.gas_density, norm(u - v),
-                                                                     settings.gas_viscosity, diameter);
+                      const double beta = closures::drag_coefficient(law, solids, gas.density, norm(u - v),
+                                                                     gas.viscosity, diameter);
                       // Eq 5's drag V_i beta / eps_s (u - v_i), made implicit in v_i over the gas step.
                       const double k = sphere_volume(particles.radius[p]) * beta / solids;
                       const double m = particles.mass[p];
@@ -562,10 +557,11 @@ void map_drag(const Grid& grid, const dem::ParticleStore& particles, const Parti
 
 DragFields map_drag(const Grid& grid, const fluid::Boundaries& bc, const dem::ParticleStore& particles,
                     const Field& porosity, const FaceField& gas_velocity, const Vec3& gravity,
-                    const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings) {
+                    const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings,
+                    const fluid::GasProperties& gas) {
   DragFields out;
   map_drag(grid, particles, ParticleStencils(grid, bc, particles), porosity, gas_velocity, gravity, other_force, dt,
-           settings, out);
+           settings, gas, out);
   return out;
 }
 

@@ -30,6 +30,7 @@
 #include "core/vec3.hpp"
 #include "dem/particle_store.hpp"
 #include "fluid/boundary.hpp"
+#include "fluid/gas.hpp"
 #include "fluid/gas_solver.hpp"
 #include "fluid/grid.hpp"
 
@@ -45,9 +46,8 @@ struct CouplingSettings {
   /// lattice of r x r x r gas cells (every active axis's cell count a multiple of r), the coarse
   /// solids fraction interpolated back to the gas cells (see map_solids_volume). Not with diffusion.
   int coarsening = 1;
-  double gas_density = 1.2;     ///< kg m-3
-  double gas_viscosity = 1.8e-5;  ///< Pa s
-  /// Throws an input Error on values outside the physical range.
+  /// Throws an internal Error on values outside the physical range (the case reader refuses them
+  /// at their keys). The gas properties are the gas solver's (fluid::GasSolverSettings), one source.
   void validate() const;
 };
 
@@ -140,11 +140,13 @@ struct DragFields {
 };
 DragFields map_drag(const fluid::Grid& grid, const fluid::Boundaries& bc, const dem::ParticleStore& particles,
                     const fluid::Field& porosity, const fluid::FaceField& gas_velocity, const Vec3& gravity,
-                    const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings);
+                    const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings,
+                    const fluid::GasProperties& gas);
 /// The same with the particles' stencils, into `out` (its memory reused from step to step).
 void map_drag(const fluid::Grid& grid, const dem::ParticleStore& particles, const ParticleStencils& stencils,
               const fluid::Field& porosity, const fluid::FaceField& gas_velocity, const Vec3& gravity,
-              const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings, DragFields& out);
+              const std::vector<Vec3>& other_force, double dt, const CouplingSettings& settings,
+              const fluid::GasProperties& gas, DragFields& out);
 
 /// The gas velocity interpolated to x with kernel D, m/s.
 Vec3 interpolate_velocity(const fluid::Grid& grid, const fluid::Boundaries& bc, const fluid::FaceField& velocity,

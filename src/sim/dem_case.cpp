@@ -11,6 +11,7 @@
 #include "core/rng.hpp"
 #include "core/strings.hpp"
 #include "dem/fill.hpp"
+#include "sim/case_schema.hpp"
 
 namespace bedmix::sim {
 namespace {
@@ -82,9 +83,21 @@ dem::ParticleStore read_particle_csv(const std::filesystem::path& file) {
   return p;
 }
 
+dem::TimeStepHealth check_time_step(const dem::Solver& solver, const DemCase& c) {
+  const double t_c = solver.contact_time();
+  if (c.dt > solver.largest_stable_step())
+    throw Error(fmt::format("time step {:.4g} s is above a fifth of the contact time t_c = {:.4g} s; "
+                            "contacts would not be resolved", c.dt, t_c),
+                c.time_step_where,
+                fmt::format("use time.step <= {:.4g} s (t_c/5, the largest stable step); t_c/20 = {:.4g} s is safe",
+                            solver.largest_stable_step(), t_c / 20.0));
+  return solver.check_time_step(c.dt);
+}
+
 DemCase read_dem_case(config::CaseFile& file) {
+  file.accept_old_names(renamed_keys);
   Table root = file.root();
-  static constexpr std::array<std::string_view, 2> models{"dem", "dpm"};  // dpm: read by sim/dpm_run too
+  static constexpr std::array<std::string_view, 2> models{"dem", "dpm"};  // dpm: read by sim/dpm_case too
   root.choice("model", "dem", models);
   DemCase c;
 
@@ -95,13 +108,14 @@ DemCase read_dem_case(config::CaseFile& file) {
   c.solver.domain.periodic = read_flags(domain, "periodic");
 
   const Table time = root.table("time");
-  c.dt = time.number("dt", Range::positive());
+  c.dt = time.number("step", Range::positive());
+  c.time_step_where = time.where("step");
   c.end = time.number("end", Range::positive());
-  if (c.end < c.dt) time.fail("end", "is shorter than one time step", "give time.end >= time.dt");
+  if (c.end < c.dt) time.fail("end", "is shorter than one time step", "give time.end >= time.step");
   const std::string integrator = time.string("integrator", "symplectic_euler");
   c.solver.integrator = lookup(dem::integrators, integrator, "integrator", time.where("integrator"));
 
-  c.solver.gravity = root.table("gravity").vec3("g", {0.0, 0.0, -9.81});
+  c.solver.gravity = read_gravity(root);
 
   const Table contact = root.table("contact");
   c.solver.particle_contact = read_contact(contact, dem::ContactParameters{});

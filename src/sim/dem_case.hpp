@@ -22,7 +22,8 @@ struct DemOutput {
 struct DemCase {
   dem::SolverSettings solver;
   dem::ParticleStore particles;
-  double dt = 0.0;   ///< s
+  double dt = 0.0;   ///< s (time.step)
+  std::string time_step_where;  ///< where time.step stands, for the stability check's message
   double end = 0.0;  ///< s
   DemOutput output;
 };
@@ -30,6 +31,10 @@ struct DemCase {
 /// Reads the DEM keys of a case (the particles from their file or fill); throws input Errors
 /// that name the key and its place in the file.
 DemCase read_dem_case(config::CaseFile& file);
+
+/// The DEM step of the case against the contact time of its particles: an input Error at time.step
+/// above t_c/5 (the largest stable step); otherwise the solver's verdict (suspect above t_c/20).
+dem::TimeStepHealth check_time_step(const dem::Solver& solver, const DemCase& c);
 
 /// Particles from a CSV with header id,x,y,z,vx,vy,vz,diameter,density and an optional type column.
 dem::ParticleStore read_particle_csv(const std::filesystem::path& file);

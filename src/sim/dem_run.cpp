@@ -43,14 +43,16 @@ std::string log_line(const dem::Solver& solver, double dt, double wall) {
 RunResult run_dem_case(config::CaseFile& file, const RunOptions& options) {
   DemCase c = read_dem_case(file);
   file.check_unused();
+  if (options.warning)
+    for (const auto& w : file.warnings()) options.warning(w);
   if (options.check_only) return {};
   RunResult result;
   result.particles = c.particles.size();
   dem::Solver solver(c.solver, std::move(c.particles));
-  const dem::TimeStepHealth health = solver.check_time_step(c.dt);
+  const dem::TimeStepHealth health = check_time_step(solver, c);
   if (health.suspect)
     result.warnings.push_back(fmt::format(
-        "time.dt = {:.4g} s is {:.3g} of the contact time t_c = {:.4g} s; above t_c/20 = {:.4g} s contacts are "
+        "time.step = {:.4g} s is {:.3g} of the contact time t_c = {:.4g} s; above t_c/20 = {:.4g} s contacts are "
         "resolved by fewer than 20 steps and restitution is less accurate", c.dt, health.ratio, health.contact_time,
         health.contact_time / 20.0));
 

@@ -11,6 +11,7 @@
 //   checkpoint/state.bin    the latest checkpoint
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,8 @@ struct RunOptions {
   bool check_only = false;  ///< read and check every key, then return (nothing is written)
   bool pictures = true;     ///< write out_dir/pictures/ at the end of a finished run (sim/run_output.hpp)
   Progress* progress = nullptr;
+  /// Called with each warning about the case (old key names, overlapping particles) once it is read.
+  std::function<void(const std::string&)> warning;
   /// Set (from a signal handler) to stop at the next step with a checkpoint.
   const std::atomic<bool>* stop_requested = nullptr;
   /// For tests: stop (with a checkpoint) after this many steps of this call; negative: never.

@@ -1,16 +1,6 @@
 #pragma once
-// The time loop of a CFD-DEM case (model = "dpm") and its results folder. Keys: the DEM keys of a
-// DEM case (docs/case-files.md; [time] dt is the DEM step, [time] end the time with the gas on), the
-// gas keys of fluid/gas_case.hpp ([grid], [gas], [drag]) and
-//   [settle] time = 0          s of DEM alone (gravity, no gas) before the gas is switched on
-//   [dpm] substeps = 10        DEM steps per gas step (gas step = substeps * time.dt)
-//         porosity_floor = 0.3 lower bound of the mapped gas fraction
-//         porosity_mapping = "tent" ("diffused": Gaussian smoothing of diffusion_length = 3 d_p;
-//                            "two_grid": kernel D on coarse cells of coarsening = 2 gas cells per axis)
-//         gas_outer_iterations = 20, gas_outer_tolerance = 1e-6   the gas solver's outer iterations
-//         gas_require_convergence = true   false: accept the last iterate (a fixed iteration count)
-//         gas_pressure_solver = "auto"     one of fluid::pressure_solvers
-//         gas_threads = 1                  OpenMP threads of the gas solver's loops (same results)
+// The time loop of a CFD-DEM case (model = "dpm") and its results folder. The case is read by
+// sim::read_dpm_case (sim/dpm_case.hpp; every key in docs/case-files.md, "CFD-DEM cases").
 // The bottom is a gas distributor (inlet of gas.superficial_velocity, or u_mf(Ergun, eps 0.4, the
 // first particle's diameter and density) + gas.excess_velocity), the top an outlet, sides no-slip.
 // Time 0 of the outputs is the moment the gas is switched on (after the settling stage).
@@ -36,29 +26,12 @@
 #include <vector>
 
 #include "config/case_file.hpp"
-#include "dpm/coupling.hpp"
-#include "fluid/gas_case.hpp"
-#include "fluid/gas_solver.hpp"
-#include "fluid/grid.hpp"
 #include "io/results.hpp"
 #include "sim/dem_case.hpp"
+#include "sim/dpm_case.hpp"
 #include "sim/dem_run.hpp"
 
 namespace bedmix::sim {
-
-/// A CFD-DEM case read from its file (every key; check_unused() done): the DEM case, the gas keys,
-/// the grid over the DEM box, the gas-solver and coupling settings, the inlet velocity.
-struct DpmCase {
-  DemCase dem;
-  fluid::GasCase gas;
-  fluid::Grid grid;
-  fluid::GasSolverSettings gas_solver;
-  dpm::CouplingSettings coupling;
-  int substeps = 10;
-  double settle_time = 0.0;     ///< s
-  double inlet_velocity = 0.0;  ///< superficial, m/s
-};
-DpmCase read_dpm_case(config::CaseFile& file);
 
 struct DpmRunResult : RunResult {
   double settle_time = 0.0;          ///< s of DEM alone before the gas (0 on resume)

@@ -1,4 +1,4 @@
-#include "fluid/gas_case.hpp"
+#include "sim/gas_case.hpp"
 
 #include <array>
 #include <string_view>
@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 
-namespace bedmix::fluid {
+namespace bedmix::sim {
 
 using config::Range;
 
@@ -41,7 +41,7 @@ GasSpec read_gas(const config::Table& t) {
     if (t.has("viscosity"))
       t.fail("viscosity", "gas.viscosity is given although gas.viscosity_model = \"sutherland\" computes it",
              "remove one of them");
-    s.viscosity = sutherland_viscosity_air(s.temperature);
+    s.viscosity = fluid::sutherland_viscosity_air(s.temperature);
   } else {
     s.viscosity = t.number("viscosity", 1.8e-5, Range::open_closed(0.0, 1.0));
   }
@@ -53,9 +53,9 @@ GasSpec read_gas(const config::Table& t) {
   return s;
 }
 
-double GasSpec::inlet_velocity(const PackedBed& bed) const {
+double GasSpec::inlet_velocity(const fluid::PackedBed& bed) const {
   if (superficial_velocity) return *superficial_velocity;
-  if (excess_velocity) return ergun_minimum_fluidization_velocity(properties(), bed) + *excess_velocity;
+  if (excess_velocity) return fluid::ergun_minimum_fluidization_velocity(properties(), bed) + *excess_velocity;
   throw Error("the case gives no gas inflow", "[gas]",
               "set gas.superficial_velocity (m/s) or gas.excess_velocity (m/s above the Ergun u_mf)");
 }
@@ -71,4 +71,4 @@ GasCase read_gas_case(const config::Table& root) {
   return {read_grid(root.table("grid")), read_gas(root.table("gas")), read_drag(root.table("drag"))};
 }
 
-}  // namespace bedmix::fluid
+}  // namespace bedmix::sim

@@ -8,7 +8,8 @@
 //           molar_mass = 0.0289644   kg/mol (air, ISO 2533)
 //           superficial_velocity = 0.44  m/s  | excess_velocity = 0.177  m/s above the Ergun u_mf
 //   [drag]  model = "beetstra_2007"  (closures::drag_models)
-// The TFM and DPM runs call read_gas_case and add their own keys ([domain], [time], [particles]...).
+// The TFM and DPM readers (sim/tfm_case.hpp, sim/dpm_case.hpp) call read_gas_case and add their own
+// keys ([domain], [time], [particles]...). The solvers take the typed values, never the file.
 #include <optional>
 
 #include "closures/drag.hpp"
@@ -16,11 +17,11 @@
 #include "fluid/gas.hpp"
 #include "fluid/grid.hpp"
 
-namespace bedmix::fluid {
+namespace bedmix::sim {
 
 struct GridSpec {
   int dimension = 2;
-  Index3 cells{20, 1, 120};  ///< cells[1] == 1 in 2D
+  fluid::Index3 cells{20, 1, 120};  ///< cells[1] == 1 in 2D
 };
 
 struct GasSpec {
@@ -32,10 +33,12 @@ struct GasSpec {
   std::optional<double> superficial_velocity;  ///< m/s
   std::optional<double> excess_velocity;       ///< m/s above u_mf(Ergun)
 
-  GasProperties properties() const { return {ideal_gas_density(pressure, temperature, molar_mass), viscosity}; }
+  fluid::GasProperties properties() const {
+    return {fluid::ideal_gas_density(pressure, temperature, molar_mass), viscosity};
+  }
   /// The inflow: superficial_velocity, or u_mf(Ergun, `bed`) + excess_velocity. Throws an input
   /// Error if the case gives neither.
-  double inlet_velocity(const PackedBed& bed) const;
+  double inlet_velocity(const fluid::PackedBed& bed) const;
 };
 
 struct DragSpec {
@@ -55,4 +58,4 @@ DragSpec read_drag(const config::Table& drag_table);
 /// Reads [grid], [gas] and [drag] of a case's root table.
 GasCase read_gas_case(const config::Table& root);
 
-}  // namespace bedmix::fluid
+}  // namespace bedmix::sim

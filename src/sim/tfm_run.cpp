@@ -16,6 +16,7 @@
 #include "mixing/fit.hpp"
 #include "sim/run_output.hpp"
 #include "tfm/checkpoint.hpp"
+#include "sim/tfm_case.hpp"
 #include "tfm/tfm_case.hpp"
 
 namespace bedmix::sim {
@@ -100,8 +101,10 @@ void trim_series(const fs::path& file, std::size_t rows) {
 
 TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options) {
   config::Table root = file.root();
-  const tfm::TfmCase tc = tfm::read_tfm_case(root);
+  const tfm::TfmCase tc = read_tfm_case(root);
   file.check_unused();
+  if (options.warning)
+    for (const auto& w : file.warnings()) options.warning(w);
   if (options.check_only) return {};
 
   const fs::path out_dir = options.out_dir;
@@ -251,7 +254,7 @@ TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options)
     summary.solids_volume_change = (result.final_solids_volume - result.initial_solids_volume) / result.initial_solids_volume;
   const Box domain = tc.grid.domain();
   const double area = (domain.upper.x - domain.lower.x) * (domain.upper.y - domain.lower.y);
-  summary.bed_weight_per_area = (tc.settings.solids.particle_density - tc.settings.gas_density) * constants::standard_gravity *
+  summary.bed_weight_per_area = (tc.settings.solids.particle_density - tc.settings.gas_density) * -tc.settings.gravity.z *
                                 result.initial_solids_volume / area;
   const std::size_t half = result.samples.size() / 2;
   double sum = 0.0;
@@ -264,7 +267,7 @@ TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options)
   if (frames > 0 || result.completed) {
     InlineMixingResults mixed = write_inline_mixing(
         out_dir, analysis,
-        {"tfm", file.source_name(), frames, tc.tracer_count, "tracer snapshots", "time.end / time.snapshot_interval + 1"});
+        {"tfm", file.source_name(), frames, tc.tracer_count, "tracer snapshots", "time.end / output.every + 1"});
     summary.curves = std::move(mixed.curves);
     summary.notes = std::move(mixed.notes);
     summary.warnings = std::move(mixed.warnings);

@@ -18,6 +18,7 @@
 //                        and when asked to stop; --resume continues from it bit for bit
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,8 @@ namespace bedmix::sim {
 struct TfmRunOptions {
   std::filesystem::path out_dir;
   Progress* progress = nullptr;
+  /// Called with each warning about the case (old key names, overlapping particles) once it is read.
+  std::function<void(const std::string&)> warning;
   bool resume = false;      ///< continue from out_dir/checkpoint/state.bin
   bool check_only = false;  ///< read and check every key, then return (nothing is written)
   bool pictures = true;     ///< write out_dir/pictures/ at the end of a finished run (sim/run_output.hpp)

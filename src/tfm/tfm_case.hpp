@@ -1,42 +1,13 @@
 #pragma once
-// A two-fluid-model case: the case-file keys (SI units) read into typed values, and a library-level
-// run that advances the bed, moves the tracers with the solids and hands back time series and
-// tracer snapshots (no files: the caller writes them).
-//
-// Keys (defaults in brackets; [grid], [gas], [drag] are the gas solver's, fluid/gas_case.hpp):
-//   [domain]  size = [0.025, 0.001, 0.15]      m (x, y, z; in 2D y is the depth of the slab)
-//   [time]    end = 1.0 s, step = 2e-5 s, min_step = 1e-8 s, sample_interval = 0.001 s (time series),
-//             snapshot_interval = 0.01 s (tracer snapshots)
-//   [solids]  diameter = 1e-3 m, density = 925 kg/m3, restitution = 0.9, max_packing = 0.63,
-//             bed_height = 0.025 m, bed_solids_fraction = 0.58, bed_perturbation = 0.02 (relative
-//             random variation of the static bed's eps_s, seeded by bed_seed = 1: breaks the symmetry),
-//             frictional = "johnson_jackson" | "schaeffer" | "none", min_frictional_fraction = 0.5,
-//             friction_angle = 0.4974 rad
-//   [kinetic_theory] preset = "ma_ahmadi_gidaspow", radial_distribution = (the preset's),
-//             granular_temperature = "transport" | "algebraic", initial_temperature = 1e-4 m2/s2,
-//             max_solids_viscosity = 100 Pa s
-//   [walls]   slip = "no_slip" | "free_slip" | "johnson_jackson" (solids partial slip, gas no slip);
-//             specularity = 0.1, wall_restitution = 0.2 (Johnson-Jackson only; tfm::JohnsonJacksonWall),
-//             distributor_slip = (as slip) | "no_slip" | "free_slip" (the solids on the distributor plate)
-//   [numerics] max_outer_iterations = 30, outer_tolerance = 1e-5, fraction_scheme = "upwind" |
-//             "van_leer" | "superbee" | "minmod" (face values of eps in the continuity fluxes)
-//             convection_scheme = "upwind" | "van_leer" | "superbee" | "minmod" (momentum of both phases
-//             and Theta; TVD by deferred correction)
-//   [distributor] spatial_amplitude = 0, temporal_amplitude = 0 (relative; sum <= 0.45),
-//             correlation_time = 0.01 s, correlation_length = 0 m (one value per cell column), seed = 1
-//             (tfm::DistributorVariation: a non-uniform inflow with the total kept)
-//   [tracers] count = (particles the static bed holds, tfm::particles_in_bed), seed = 1,
-//             steps_per_advance = 10, scheme = "heun", dilute_solids_fraction = 0.01,
-//             settling_speed = 1.0 m/s, depth = 0.025 m (the depth a 2D slab represents for count)
-//   [output]  checkpoint_every = 10 * time.snapshot_interval s (simulated time between checkpoints;
-//             bedmix run also writes one when stopped by SIGINT/SIGTERM)
+// A two-fluid-model case as typed values (SI units), and a library-level run that advances the bed,
+// moves the tracers with the solids and hands back time series and tracer snapshots (no files: the
+// caller writes them). The case file's keys are read into it by sim::read_tfm_case (sim/tfm_case.hpp;
+// docs/case-files.md, "Two-fluid cases"); this component never reads a case file.
 #include <cstdint>
 #include <functional>
 #include <vector>
 
-#include "config/case_file.hpp"
 #include "core/box.hpp"
-#include "fluid/gas_case.hpp"
 #include "mixing/snapshot.hpp"
 #include "tfm/tracers.hpp"
 #include "tfm/two_fluid.hpp"
@@ -48,8 +19,8 @@ struct TfmCase {
   TwoFluidSettings settings;
   double pressure = 1e5;   ///< operating pressure, Pa (for the record)
   double end_time = 1.0;   ///< s
-  double sample_interval = 1e-3;
-  double snapshot_interval = 1e-2;
+  double sample_interval = 1e-3;    ///< s between samples of the time series (output.log_every)
+  double snapshot_interval = 1e-2;  ///< s between tracer snapshots and fields (output.every)
   double checkpoint_interval = 0.1;  ///< s of simulated time between checkpoints
   double bed_height = 0.025;
   double bed_solids_fraction = 0.58;
@@ -65,9 +36,6 @@ struct TfmCase {
   /// not act on the flow, so the results are the same either way; only the wall time differs).
   bool background_tracers = true;
 };
-
-/// Reads a whole TFM case from the root table; the caller runs CaseFile::check_unused afterwards.
-TfmCase read_tfm_case(const config::Table& root);
 
 /// One sample of the bed's time series.
 struct TfmSample {

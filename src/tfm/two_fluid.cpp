@@ -98,32 +98,34 @@ double johnson_jackson_wall_ratio(double slip_coefficient, double viscosity, dou
 
 void TwoFluidSettings::validate(std::string_view where) const {
   const std::string at(where);
-  auto fail = [&](const std::string& what, const std::string& hint) {
-    throw Error(what, at, hint, ErrorKind::input);
+  // A contract: the case reader (sim::read_tfm_case) checks every value at its key, so a value that
+  // fails here came from code, not from a case file. The second text names the setting's case key.
+  auto fail = [&](const std::string& what, const std::string& key) {
+    throw internal_error(fmt::format("TwoFluidSettings: {} (case key {})", what, key), at);
   };
-  if (!(gas_density > 0.0) || !finite(gas_density)) fail("gas density must be > 0", "set gas.density or gas.pressure");
-  if (!(gas_viscosity > 0.0) || !finite(gas_viscosity)) fail("gas viscosity must be > 0", "set gas.viscosity (air: 1.8e-5 Pa s)");
+  if (!(gas_density > 0.0) || !finite(gas_density)) fail("gas density must be > 0", "gas.pressure, gas.temperature, gas.molar_mass");
+  if (!(gas_viscosity > 0.0) || !finite(gas_viscosity)) fail("gas viscosity must be > 0", "gas.viscosity");
   if (!(superficial_velocity >= 0.0) || !finite(superficial_velocity))
-    fail("superficial gas velocity must be >= 0", "the distributor blows upwards; give a non-negative velocity");
+    fail("superficial gas velocity must be >= 0", "gas.superficial_velocity or gas.excess_velocity");
   closures::validate(solids, at);
   closures::validate(kinetic_theory);
   closures::validate(frictional, solids.max_packing, at);
-  if (frictional_pressure == nullptr || drag == nullptr) fail("frictional model or drag law missing", "choose them by name");
-  if (!(max_solids_viscosity > 0.0)) fail("max_solids_viscosity must be > 0", "100 Pa s is MFiX's cap");
-  if (!(min_granular_temperature > 0.0)) fail("min_granular_temperature must be > 0", "1e-10 m2/s2 is the default");
-  if (!(time_step > 0.0) || !finite(time_step)) fail("time step must be > 0", "the paper uses 2e-5 s");
+  if (frictional_pressure == nullptr || drag == nullptr) fail("frictional model or drag law missing", "solids.frictional, drag.model");
+  if (!(max_solids_viscosity > 0.0)) fail("max_solids_viscosity must be > 0", "kinetic_theory.max_solids_viscosity");
+  if (!(min_granular_temperature > 0.0)) fail("min_granular_temperature must be > 0", "none; 1e-10 m2/s2 is the default");
+  if (!(time_step > 0.0) || !finite(time_step)) fail("time step must be > 0", "time.step");
   if (!(min_time_step > 0.0) || min_time_step > time_step)
-    fail("min_time_step must be in (0, time_step]", "1e-8 s is the default");
-  if (max_outer_iterations < 1) fail("max_outer_iterations must be >= 1", "30 is the default");
-  if (!(outer_tolerance > 0.0)) fail("outer_tolerance must be > 0", "1e-7 is the default");
-  if (successes_before_growth < 1) fail("successes_before_growth must be >= 1", "20 is the default");
+    fail("min_time_step must be in (0, time_step]", "time.min_step");
+  if (max_outer_iterations < 1) fail("max_outer_iterations must be >= 1", "numerics.max_outer_iterations");
+  if (!(outer_tolerance > 0.0)) fail("outer_tolerance must be > 0", "numerics.outer_tolerance; 1e-5 is the default");
+  if (successes_before_growth < 1) fail("successes_before_growth must be >= 1", "none; 20 is the default");
   if (!(johnson_jackson.specularity >= 0.0) || !finite(johnson_jackson.specularity))
-    fail("Johnson-Jackson specularity must be >= 0", "walls.specularity is in [0, 1]: 0 free slip, 1 the most wall friction");
+    fail("Johnson-Jackson specularity must be in [0, 1]", "walls.specularity");
   if (!(johnson_jackson.wall_restitution >= 0.0 && johnson_jackson.wall_restitution <= 1.0))
-    fail("Johnson-Jackson wall restitution must be in [0, 1]", "walls.wall_restitution: 1 for a wall that dissipates nothing");
-  if (threads < 1) fail("threads must be >= 1", "1 is the default; at most the number of idle cores");
+    fail("Johnson-Jackson wall restitution must be in [0, 1]", "walls.restitution");
+  if (threads < 1) fail("threads must be >= 1", "numerics.threads");
   if (distributor_slip && *distributor_slip == WallSlip::johnson_jackson)
-    fail("the distributor's solids condition must be no_slip or free_slip", "set walls.distributor_slip to \"no_slip\" or \"free_slip\"");
+    fail("the distributor's solids condition must be no_slip or free_slip", "walls.distributor_slip");
   tfm::validate(distributor, at);
 }
 

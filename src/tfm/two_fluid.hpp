@@ -186,7 +186,8 @@ struct TwoFluidSettings {
   /// load 13 on 2 cores, bench/results/tfm.md). Use the number of idle cores otherwise.
   int threads = 1;
 
-  /// Throws an input Error (naming `where`) on a non-physical value.
+  /// Throws an internal Error (naming `where`) on a non-physical value: a contract, since the case
+  /// reader (sim::read_tfm_case) refuses every such value at its key.
   void validate(std::string_view where = {}) const;
 };
 

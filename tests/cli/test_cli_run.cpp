@@ -32,7 +32,7 @@ model = "dem"
 lower = [0.0, 0.0, 0.0]
 upper = [0.01, 0.01, 0.04]
 [time]
-dt = 2e-5
+step = 2e-5
 end = 0.2
 [particles]
 diameter = 1e-3
@@ -52,7 +52,7 @@ TEST(CliRun, RunsAndRejectsMisspeltKeys) {
   EXPECT_TRUE(std::filesystem::exists(dir / "out/dump/particles_000001.lammpstrj"));
   EXPECT_TRUE(std::filesystem::exists(dir / "out/log.csv"));
   EXPECT_EQ(run_to_end("run " + file.string() + " --out " + (dir / "bad").string() + " --set time.ende=1"), 2);
-  EXPECT_EQ(run_to_end("run " + file.string() + " --out " + (dir / "bad").string() + " --set time.dt=1e-3"), 2);
+  EXPECT_EQ(run_to_end("run " + file.string() + " --out " + (dir / "bad").string() + " --set time.step=1e-3"), 2);
 }
 
 TEST(CliRun, InterruptLeavesACheckpointAndResumeMatchesAStraightRun) {

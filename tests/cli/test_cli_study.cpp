@@ -30,7 +30,7 @@ model = "dem"
 lower = [0.0, 0.0, 0.0]
 upper = [0.01, 0.01, 0.03]
 [time]
-dt = 2e-5
+step = 2e-5
 end = 0.01
 [particles]
 diameter = 1e-3
@@ -145,7 +145,7 @@ TEST(CliStudy, RejectsAMisspeltVaryKeyBeforeRunningAnything) {
   EXPECT_EQ(bedmix("study " + file.string() + " --vary particles.densty=925,1100 --out " + (dir / "a").string()), 2);
   EXPECT_FALSE(fs::exists(dir / "a"));
   // also when only one combination is wrong (a value out of range)
-  EXPECT_EQ(bedmix("study " + file.string() + " --vary time.dt=2e-5,-1 --out " + (dir / "b").string()), 2);
+  EXPECT_EQ(bedmix("study " + file.string() + " --vary time.step=2e-5,-1 --out " + (dir / "b").string()), 2);
   EXPECT_FALSE(fs::exists(dir / "b"));
   EXPECT_EQ(bedmix("study " + file.string() + " --vary particles.density --out " + (dir / "c").string()), 2);
 }

@@ -17,8 +17,9 @@ bed_height = 0.02
 [time]
 end = 0.005
 step = 2e-5
-sample_interval = 1e-3
-snapshot_interval = 1e-3
+[output]
+log_every = 1e-3
+every = 1e-3
 [tracers]
 count = 400
 )";
@@ -31,7 +32,7 @@ model = "dpm"
 lower = [0.0, 0.0, 0.0]
 upper = [0.01, 0.01, 0.03]
 [time]
-dt = 5e-5
+step = 5e-5
 end = 0.06
 [particles]
 diameter = 1e-3

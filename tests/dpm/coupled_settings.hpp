@@ -16,12 +16,7 @@ inline fluid::GasSolverSettings gas_solver_settings(const fluid::GasProperties& 
   return gs;
 }
 
-/// The coupling with the gas properties of `gas` (default drag law and porosity floor).
-inline CouplingSettings coupling_settings(const fluid::GasProperties& gas) {
-  CouplingSettings cs;
-  cs.gas_density = gas.density;
-  cs.gas_viscosity = gas.viscosity;
-  return cs;
-}
+/// The coupling (default drag law and porosity floor); the gas properties are the gas solver's.
+inline CouplingSettings coupling_settings(const fluid::GasProperties& /*gas*/) { return CouplingSettings{}; }
 
 }  // namespace bedmix::dpm::test

@@ -83,7 +83,7 @@ void check_fluidized_bed(int max_outer) {
 
 TEST(FluidizedBed, MeanPressureDropEqualsBedWeightPerArea) { check_fluidized_bed(10); }
 
-// The cheap gas step of cases/paper/dpm.toml (dpm.gas_outer_iterations = 1), same tolerance.
+// The cheap gas step of cases/paper/dpm.toml (numerics.max_outer_iterations = 1), same tolerance.
 TEST(FluidizedBed, MeanPressureDropEqualsBedWeightPerAreaWithOneOuterIteration) { check_fluidized_bed(1); }
 
 }  // namespace

@@ -145,8 +145,8 @@ TEST(MomentumExchange, DragOnParticlesIsMinusTheGasSinkToRoundOff) {
     const fluid::GasState gas = random_gas(grid, rng);
     const fluid::Field eps = map_porosity(grid, bc, particles, 0.3);
     CouplingSettings settings;
-    settings.gas_density = 1.2;
-    const DragFields fields = map_drag(grid, bc, particles, eps, gas.velocity, {0, 0, -9.81}, {}, 1e-4, settings);
+    const DragFields fields =
+        map_drag(grid, bc, particles, eps, gas.velocity, {0, 0, -9.81}, {}, 1e-4, settings, fluid::GasProperties{1.2, 1.8e-5});
     std::vector<Vec3> drag, pressure;
     particle_forces(grid, bc, particles, gas, fields.particles, drag, pressure);
     Vec3 on_particles{};
@@ -255,7 +255,8 @@ TEST(Stencils, ThreadedScattersAreReproducibleAndMatchTheSerialSums) {
     fluid::Field eps;
     map_porosity(grid, bc, particles, stencils, settings, eps);
     DragFields fields;
-    map_drag(grid, particles, stencils, eps, gas.velocity, {0, 0, -9.81}, {}, 1e-4, settings, fields);
+    map_drag(grid, particles, stencils, eps, gas.velocity, {0, 0, -9.81}, {}, 1e-4, settings,
+             fluid::GasProperties{1.2, 1.8e-5}, fields);
     return std::pair{eps, fields};
   };
   const int max_threads = omp_get_max_threads();

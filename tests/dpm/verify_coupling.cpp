@@ -90,7 +90,7 @@ void check_fall(int max_outer) {
 
 TEST(SingleParticle, ReachesTheTerminalVelocityOfItsDragLaw) { check_fall(10); }
 
-// The cheap gas step of cases/paper/dpm.toml (dpm.gas_outer_iterations = 1) under the same tolerances.
+// The cheap gas step of cases/paper/dpm.toml (numerics.max_outer_iterations = 1) under the same tolerances.
 TEST(SingleParticle, ReachesTheTerminalVelocityWithOneOuterIteration) { check_fall(1); }
 
 // A fixed bed of 1 mm spheres on a simple cubic lattice (eps = 1 - pi/6) filling the lower half
@@ -129,7 +129,7 @@ BedDrop fixed_bed(closures::DragModel model, int max_outer) {
   fluid::GasState state = fluid::make_gas_state(grid);
   double t = 0.0;
   for (int n = 0; n < 300; ++n) {
-    const DragFields f = map_drag(grid, bc, particles, eps, state.velocity, {}, {}, 0.0, cs);
+    const DragFields f = map_drag(grid, bc, particles, eps, state.velocity, {}, {}, 0.0, cs, gas);
     const fluid::PhaseCoupling coupling{&eps, &eps, &f.drag, &f.drag_times_solids_velocity};
     solver.step(state, coupling, 1e-3, t);
     t += 1e-3;

@@ -18,7 +18,7 @@ lower = [0.0, 0.0, 0.0]
 upper = [0.008, 0.008, 0.02]
 periodic = [true, false, false]
 [time]
-dt = 2e-5
+step = 2e-5
 end = 0.03
 integrator = "velocity_verlet"
 [particles]
@@ -126,7 +126,7 @@ TEST(DemRun, RejectsUnknownKeysAndUnstableSteps) {
     EXPECT_NE(std::string(e.what()).find("friction"), std::string::npos) << e.what();
   }
   auto unstable = config::CaseFile::from_string(small_case, "small.toml", dir.path());
-  unstable.set("time.dt=2e-4");
+  unstable.set("time.step=2e-4");
   try {
     run_dem_case(unstable, options);
     FAIL() << "a step above t_c/5 must be refused";

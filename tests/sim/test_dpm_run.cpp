@@ -24,7 +24,7 @@ model = "dpm"
 lower = [0.0, 0.0, 0.0]
 upper = [0.01, 0.01, 0.03]
 [time]
-dt = 5e-5
+step = 5e-5
 end = 0.005
 [particles]
 diameter = 1e-3

@@ -1,19 +1,15 @@
 #include <gtest/gtest.h>
 
 #include "config/case_file.hpp"
-#include "fluid/gas_case.hpp"
+#include "sim/gas_case.hpp"
+#include "support/error_message.hpp"
 
-namespace bedmix::fluid {
+namespace bedmix::sim {
 namespace {
 
-std::string message_of(auto&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::message_of;
+
+using fluid::Index3;
 
 TEST(GasCase, ReadsThePapersBed) {
   auto c = config::CaseFile::from_string(R"([grid]
@@ -67,4 +63,4 @@ TEST(GasCase, BadValuesSayWhereAndWhat) {
 }
 
 }  // namespace
-}  // namespace bedmix::fluid
+}  // namespace bedmix::sim

@@ -7,10 +7,12 @@
 #include "config/case_file.hpp"
 #include "core/error.hpp"
 #include "fluid/gas.hpp"
-#include "tfm/tfm_case.hpp"
+#include "sim/tfm_case.hpp"
 
 namespace bedmix::tfm {
 namespace {
+
+using sim::read_tfm_case;
 
 const std::string paper_case = std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml";
 

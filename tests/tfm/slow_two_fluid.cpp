@@ -12,11 +12,14 @@
 #include "core/box.hpp"
 #include "fluid/gas.hpp"
 #include "config/case_file.hpp"
+#include "sim/tfm_case.hpp"
 #include "tfm/tfm_case.hpp"
 #include "tfm/two_fluid.hpp"
 
 namespace bedmix::tfm {
 namespace {
+
+using sim::read_tfm_case;
 
 constexpr double g = constants::standard_gravity;
 

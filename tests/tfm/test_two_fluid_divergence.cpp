@@ -7,10 +7,13 @@
 
 #include "config/case_file.hpp"
 #include "core/error.hpp"
+#include "sim/tfm_case.hpp"
 #include "tfm/tfm_case.hpp"
 
 namespace bedmix::tfm {
 namespace {
+
+using sim::read_tfm_case;
 
 TEST(TwoFluidDivergence, StopsWithTimeQuantityAndPlace) {
   auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml");

@@ -34,11 +34,14 @@
 #include "config/case_file.hpp"
 #include "core/box.hpp"
 #include "core/error.hpp"
+#include "sim/tfm_case.hpp"
 #include "tfm/tfm_case.hpp"
 #include "tfm/two_fluid.hpp"
 
 namespace bedmix::tfm {
 namespace {
+
+using sim::read_tfm_case;
 
 constexpr double width = 0.01, solids_fraction = 0.3, theta0 = 0.01, viscosity = 0.01;
 
@@ -249,7 +252,7 @@ TEST(JohnsonJacksonWall, CaseKeys) {
     auto file = config::CaseFile::from_file(paper_case);
     file.set("walls.slip=\"johnson_jackson\"");
     file.set("walls.specularity=0.25");
-    file.set("walls.wall_restitution=0.9");
+    file.set("walls.restitution=0.9");
     const TfmCase c = read_tfm_case(file.root());
     file.check_unused();
     EXPECT_EQ(c.settings.wall, WallSlip::johnson_jackson);

@@ -14,15 +14,18 @@
 
 #include "config/case_file.hpp"
 #include "core/error.hpp"
+#include "sim/tfm_case.hpp"
 #include "tfm/tfm_case.hpp"
 
 namespace bedmix::tfm {
 namespace {
 
+using sim::read_tfm_case;
+
 TEST(TwoFluidPaperBed, ShortRunConservesSolidsAndCarriesTracers) {
   auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml");
   file.set("time.end=0.004");
-  file.set("time.snapshot_interval=0.002");
+  file.set("output.every=0.002");
   file.set("tracers.count=2000");
   TfmCase c = read_tfm_case(file.root());
   file.check_unused();
@@ -64,7 +67,7 @@ TEST(TwoFluidPaperBed, ShortRunConservesSolidsAndCarriesTracers) {
 TfmCase short_bed(bool background) {
   auto file = config::CaseFile::from_file(std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml");
   file.set("time.end=0.003");
-  file.set("time.snapshot_interval=0.001");
+  file.set("output.every=0.001");
   file.set("tracers.count=500");
   file.set("tracers.steps_per_advance=3");  // 150 steps: advances between and at the snapshots
   file.set(background ? "tracers.background=true" : "tracers.background=false");

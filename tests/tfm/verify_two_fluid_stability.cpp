@@ -23,10 +23,13 @@
 #include <vector>
 
 #include "config/case_file.hpp"
+#include "sim/tfm_case.hpp"
 #include "tfm/tfm_case.hpp"
 
 namespace bedmix::tfm {
 namespace {
+
+using sim::read_tfm_case;
 
 constexpr double pi = 3.14159265358979323846;
 constexpr double wavelength = 0.01;

@@ -1,0 +1,289 @@
+// The one case schema (sim/case_schema.hpp): every renamed key still works under its old name, with
+// a warning naming file:line, the old and the new key; unknown keys are still refused with a
+// suggestion; gravity.g is one key with one default in every model and reaches the TFM solver.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "config/case_file.hpp"
+#include "core/constants.hpp"
+#include "core/error.hpp"
+#include "sim/case_schema.hpp"
+#include "sim/dem_case.hpp"
+#include "sim/dpm_case.hpp"
+#include "sim/tfm_case.hpp"
+#include "support/error_message.hpp"
+#include "support/temp_dir.hpp"
+#include "tfm/two_fluid.hpp"
+
+namespace bedmix::sim {
+namespace {
+
+using test::message_of;
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+/// A warning at `place` ("file:line:") that names `old_key` as the old name of `new_key`.
+void expect_rename_hint(const config::CaseFile& file, const std::string& old_key, const std::string& new_key,
+                        const std::string& place) {
+  const std::string text = old_key + " is the old name of " + new_key;
+  std::string all;
+  bool found = false;
+  for (const auto& w : file.warnings()) {
+    found = found || (w.rfind(place, 0) == 0 && w.find(text) != std::string::npos);
+    all += w + "\n";
+  }
+  EXPECT_TRUE(found) << text << " at " << place << "; warnings:\n" << all;
+}
+
+// ---------------------------------------------------------------- DEM
+
+constexpr const char* dem_case = R"(model = "dem"
+[domain]
+lower = [0.0, 0.0, 0.0]
+upper = [0.01, 0.01, 0.02]
+[time]
+step = 2e-5
+end = 1e-3
+[particles]
+diameter = 1e-3
+density = 925.0
+[particles.fill]
+count = 10
+arrangement = "lattice"
+)";
+
+TEST(CaseSchema, DemTimeDtIsReadAsTimeStepWithAHint) {
+  auto now = config::CaseFile::from_string(dem_case, "dem.toml");
+  EXPECT_DOUBLE_EQ(read_dem_case(now).dt, 2e-5);
+  EXPECT_TRUE(now.warnings().empty());
+  auto old = config::CaseFile::from_string(replaced(dem_case, "step = 2e-5", "dt = 2e-5"), "dem.toml");
+  EXPECT_DOUBLE_EQ(read_dem_case(old).dt, 2e-5);
+  EXPECT_NO_THROW(old.check_unused());
+  expect_rename_hint(old, "time.dt", "time.step", "dem.toml:6:");
+}
+
+TEST(CaseSchema, UnknownKeysAreStillRefusedWithASuggestion) {
+  auto file = config::CaseFile::from_string(std::string(dem_case) + "[output]\nevry = 1e-4\n", "dem.toml");
+  read_dem_case(file);
+  const std::string msg = message_of([&] { file.check_unused(); });
+  EXPECT_NE(msg.find("output.evry"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("did you mean 'every'"), std::string::npos) << msg;
+
+  auto tfm = config::CaseFile::from_string("model = \"tfm\"\n[gas]\nexcess_velocity = 0.1\n[time]\nstpe = 1e-5\n",
+                                           "tfm.toml");
+  read_tfm_case(tfm.root());
+  const std::string tfm_msg = message_of([&] { tfm.check_unused(); });
+  EXPECT_NE(tfm_msg.find("time.stpe"), std::string::npos) << tfm_msg;
+  EXPECT_NE(tfm_msg.find("did you mean 'step'"), std::string::npos) << tfm_msg;
+}
+
+TEST(CaseSchema, GravityIsOneKeyWithOneDefaultInEveryModel) {
+  const Vec3 standard{0.0, 0.0, -constants::standard_gravity};
+  auto dem = config::CaseFile::from_string(dem_case, "dem.toml");
+  EXPECT_EQ(read_dem_case(dem).solver.gravity, standard);
+  constexpr const char* tfm_case = "model = \"tfm\"\n[gas]\nexcess_velocity = 0.1\n";
+  auto tfm = config::CaseFile::from_string(tfm_case, "tfm.toml");
+  EXPECT_EQ(read_tfm_case(tfm.root()).settings.gravity, standard);
+  EXPECT_EQ(tfm::TwoFluidSettings{}.gravity, standard) << "the reader's default is the solver's";
+
+  auto tilted = config::CaseFile::from_string(std::string(tfm_case) + "[gravity]\ng = [1.5, 0.0, -4.0]\n", "tfm.toml");
+  EXPECT_EQ(read_tfm_case(tilted.root()).settings.gravity, (Vec3{1.5, 0.0, -4.0}));
+  EXPECT_NO_THROW(tilted.check_unused());
+}
+
+// ---------------------------------------------------------------- TFM
+
+constexpr const char* tfm_old_names = R"(model = "tfm"
+[grid]
+cells = [10, 40]
+[domain]
+size = [0.02, 0.001, 0.08]
+[gas]
+excess_velocity = 0.177
+[solids]
+diameter = 2e-3
+density = 2500.0
+restitution = 0.95
+bed_height = 0.02
+[walls]
+slip = "johnson_jackson"
+wall_restitution = 0.5
+[time]
+sample_interval = 2e-3
+snapshot_interval = 5e-3
+)";
+
+constexpr const char* tfm_new_names = R"(model = "tfm"
+[grid]
+cells = [10, 40]
+[domain]
+size = [0.02, 0.001, 0.08]
+[gas]
+excess_velocity = 0.177
+[particles]
+diameter = 2e-3
+density = 2500.0
+[contact]
+restitution = 0.95
+[solids]
+bed_height = 0.02
+[walls]
+slip = "johnson_jackson"
+restitution = 0.5
+[output]
+log_every = 2e-3
+every = 5e-3
+)";
+
+TEST(CaseSchema, TfmOldNamesGiveTheSameCaseWithAHintEach) {
+  auto now = config::CaseFile::from_string(tfm_new_names, "tfm.toml");
+  const tfm::TfmCase a = read_tfm_case(now.root());
+  EXPECT_NO_THROW(now.check_unused());
+  EXPECT_TRUE(now.warnings().empty());
+  auto old = config::CaseFile::from_string(tfm_old_names, "old.toml");
+  const tfm::TfmCase b = read_tfm_case(old.root());
+  EXPECT_NO_THROW(old.check_unused());
+  for (const tfm::TfmCase* c : {&a, &b}) {
+    EXPECT_DOUBLE_EQ(c->settings.solids.particle_diameter, 2e-3);
+    EXPECT_DOUBLE_EQ(c->settings.solids.particle_density, 2500.0);
+    EXPECT_DOUBLE_EQ(c->settings.solids.restitution, 0.95);
+    EXPECT_DOUBLE_EQ(c->settings.johnson_jackson.wall_restitution, 0.5);
+    EXPECT_DOUBLE_EQ(c->sample_interval, 2e-3);
+    EXPECT_DOUBLE_EQ(c->snapshot_interval, 5e-3);
+    EXPECT_DOUBLE_EQ(c->checkpoint_interval, 10 * 5e-3);
+  }
+  EXPECT_EQ(a.settings.superficial_velocity, b.settings.superficial_velocity);
+  EXPECT_EQ(a.tracer_count, b.tracer_count);
+  ASSERT_EQ(old.warnings().size(), 6u);
+  expect_rename_hint(old, "solids.diameter", "particles.diameter", "old.toml:9:");
+  expect_rename_hint(old, "solids.density", "particles.density", "old.toml:10:");
+  expect_rename_hint(old, "solids.restitution", "contact.restitution", "old.toml:11:");
+  expect_rename_hint(old, "walls.wall_restitution", "walls.restitution", "old.toml:15:");
+  expect_rename_hint(old, "time.sample_interval", "output.log_every", "old.toml:17:");
+  expect_rename_hint(old, "time.snapshot_interval", "output.every", "old.toml:18:");
+}
+
+TEST(CaseSchema, TfmWallRestitutionOnlyWithTheJohnsonJacksonWallUnderEitherName) {
+  for (const char* key : {"restitution", "wall_restitution"}) {
+    auto file = config::CaseFile::from_string(
+        fmt::format("model = \"tfm\"\n[walls]\n{} = 0.5\n[gas]\nexcess_velocity = 0.1\n", key), "tfm.toml");
+    const std::string msg = message_of([&] { read_tfm_case(file.root()); });
+    EXPECT_NE(msg.find("Johnson-Jackson wall only"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("tfm.toml:3:"), std::string::npos) << msg;
+  }
+}
+
+// The TFM's gravity reaches its solver: a horizontal component g_x is carried in the freeboard
+// (gas only, no horizontal flow between the side walls) by the hydrostatic gradient dp/dx = rho_g g_x,
+// and there is none without it. (Dense gas, 64 bar, for a gradient well above round-off.) Measured
+// 2026-12-22: 1521.25 against 1521.07 Pa/m (+0.01 %) at this layer after 20 steps, 9e-12 Pa/m without g_x.
+TEST(CaseSchema, TfmGravityReachesTheSolverAsAHydrostaticGradient) {
+  const std::string base = R"(model = "tfm"
+[grid]
+cells = [12, 80]
+[domain]
+size = [0.024, 0.001, 0.16]
+[gas]
+pressure = 64e5
+excess_velocity = 0.1
+[solids]
+bed_height = 0.03
+bed_perturbation = 0.0
+[time]
+step = 2e-5
+)";
+  const double g_x = 20.0;
+  for (const double gx : {0.0, g_x}) {
+    auto file = config::CaseFile::from_string(base + fmt::format("[gravity]\ng = [{}, 0.0, -9.80665]\n", gx), "tfm.toml");
+    const tfm::TfmCase c = read_tfm_case(file.root());
+    file.check_unused();
+    EXPECT_EQ(c.settings.gravity.x, gx);
+    tfm::TwoFluidSolver solver(c.grid, c.settings);
+    tfm::TwoFluidState st = solver.initial_bed(c.bed_height, c.bed_solids_fraction, 0.0, c.initial_granular_temperature,
+                                               0.0, c.initial_seed);
+    for (int k = 0; k < 20; ++k) solver.step(st);
+    // A layer of the freeboard, 0.05 m above the bed and 0.08 m below the outlet (whose uniform
+    // pressure, and the slumping bed, bend the gradient within a few centimetres of them).
+    const int nx = c.grid.count(0), row = 40;
+    const int i1 = 2, i2 = nx - 3;
+    const auto at = [&](int i) { return static_cast<std::size_t>(i + nx * row); };
+    ASSERT_LT(st.solids_fraction[at(nx / 2)], 1e-6) << "gas only";
+    const double dpdx = (st.pressure[at(i2)] - st.pressure[at(i1)]) / ((i2 - i1) * c.grid.h(0));
+    const double expected = c.settings.gas_density * g_x;
+    if (gx == 0.0)
+      EXPECT_LT(std::abs(dpdx), 0.01 * expected) << "no sideways gradient without g_x";
+    else
+      EXPECT_NEAR(dpdx, expected, 0.02 * expected) << "rho_g " << c.settings.gas_density;
+  }
+}
+
+// ---------------------------------------------------------------- DPM
+
+constexpr const char* dpm_case = R"(model = "dpm"
+[domain]
+lower = [0.0, 0.0, 0.0]
+upper = [0.01, 0.01, 0.03]
+[time]
+step = 5e-5
+end = 0.005
+[particles]
+diameter = 1e-3
+density = 925.0
+[particles.fill]
+upper = [0.01, 0.01, 0.012]
+count = 300
+[grid]
+cells = [4, 4, 12]
+[gas]
+excess_velocity = 0.177
+[dpm]
+substeps = 4
+)";
+
+TEST(CaseSchema, DpmGasSolverKeysLiveInNumericsAndTheOldNamesStillWork) {
+  auto now = config::CaseFile::from_string(
+      std::string(dpm_case) +
+          "[numerics]\nmax_outer_iterations = 2\nouter_tolerance = 1e-4\nrequire_convergence = false\n"
+          "pressure_solver = \"lagged_banded\"\nthreads = 2\n",
+      "dpm.toml");
+  auto old = config::CaseFile::from_string(
+      replaced(dpm_case, "substeps = 4\n",
+               "substeps = 4\ngas_outer_iterations = 2\ngas_outer_tolerance = 1e-4\ngas_require_convergence = false\n"
+               "gas_pressure_solver = \"lagged_banded\"\ngas_threads = 2\n"),
+      "old.toml");
+  const DpmCase a = read_dpm_case(now), b = read_dpm_case(old);  // read_dpm_case runs check_unused
+  EXPECT_TRUE(now.warnings().empty());
+  for (const DpmCase* d : {&a, &b}) {
+    EXPECT_EQ(d->gas_solver.max_outer_iterations, 2);
+    EXPECT_DOUBLE_EQ(d->gas_solver.outer_tolerance, 1e-4);
+    EXPECT_FALSE(d->gas_solver.fail_if_not_converged);
+    EXPECT_EQ(d->gas_solver.pressure_solver, fluid::PressureSolver::lagged_banded);
+    EXPECT_EQ(d->gas_solver.threads, 2);
+  }
+  ASSERT_EQ(old.warnings().size(), 5u);
+  expect_rename_hint(old, "dpm.gas_outer_iterations", "numerics.max_outer_iterations", "old.toml:20:");
+  expect_rename_hint(old, "dpm.gas_outer_tolerance", "numerics.outer_tolerance", "old.toml:21:");
+  expect_rename_hint(old, "dpm.gas_require_convergence", "numerics.require_convergence", "old.toml:22:");
+  expect_rename_hint(old, "dpm.gas_pressure_solver", "numerics.pressure_solver", "old.toml:23:");
+  expect_rename_hint(old, "dpm.gas_threads", "numerics.threads", "old.toml:24:");
+}
+
+TEST(CaseSchema, EveryRenameHasADistinctOldAndNewKey) {
+  for (std::size_t i = 0; i < renamed_keys.size(); ++i) {
+    EXPECT_NE(renamed_keys[i].old_key, renamed_keys[i].new_key);
+    for (std::size_t j = i + 1; j < renamed_keys.size(); ++j) {
+      EXPECT_NE(renamed_keys[i].old_key, renamed_keys[j].old_key);
+      EXPECT_NE(renamed_keys[i].new_key, renamed_keys[j].new_key);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace bedmix::sim
