@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <fstream>
 #include <map>
@@ -11,6 +12,7 @@
 #include "core/rng.hpp"
 #include "core/strings.hpp"
 #include "dem/fill.hpp"
+#include "dem/neighbour_list.hpp"
 #include "sim/case_schema.hpp"
 
 namespace bedmix::sim {
@@ -83,6 +85,30 @@ dem::ParticleStore read_particle_csv(const std::filesystem::path& file) {
   return p;
 }
 
+ParticleOverlap worst_overlap(const dem::ParticleStore& p, const dem::Domain& domain) {
+  ParticleOverlap worst;
+  if (p.size() < 2) return worst;
+  // The pairs whose spheres overlap: a neighbour list without skin (linked cells, O(n)).
+  dem::NeighbourList list;
+  list.build(p.x, p.radius, 0.0, domain.box, domain.periodic);
+  const dem::PeriodicImage image(domain.box, domain.periodic);
+  const auto offsets = list.offsets();
+  const auto neighbours = list.neighbours();
+  for (std::size_t i = 0; i + 1 < offsets.size(); ++i)
+    for (std::uint32_t e = offsets[i]; e < offsets[i + 1]; ++e) {
+      const std::size_t j = neighbours[e];
+      const double overlap = p.radius[i] + p.radius[j] - norm(image(p.x[j] - p.x[i]));
+      if (overlap <= 2e-6 * std::min(p.radius[i], p.radius[j])) continue;  // touching to round-off (a lattice)
+      ++worst.pairs;
+      if (overlap > worst.overlap) {
+        worst.overlap = overlap;
+        worst.first = std::min(i, j);
+        worst.second = std::max(i, j);
+      }
+    }
+  return worst;
+}
+
 dem::TimeStepHealth check_time_step(const dem::Solver& solver, const DemCase& c) {
   const double t_c = solver.contact_time();
   if (c.dt > solver.largest_stable_step())
@@ -93,6 +119,32 @@ dem::TimeStepHealth check_time_step(const dem::Solver& solver, const DemCase& c)
                             solver.largest_stable_step(), t_c / 20.0));
   return solver.check_time_step(c.dt);
 }
+
+namespace {
+
+// Particles from a file that overlap: a warning naming the worst pair, and an input error when it
+// overlaps by more than half the smaller diameter (unless particles.allow_overlap = true).
+void check_overlaps(const dem::ParticleStore& p, const dem::Domain& domain, const Table& particles,
+                    config::CaseFile& file) {
+  const bool allowed = particles.boolean("allow_overlap", false);
+  const ParticleOverlap w = worst_overlap(p, domain);
+  if (w.pairs == 0) return;
+  const double smaller = 2.0 * std::min(p.radius[w.first], p.radius[w.second]);
+  const auto at = [&](std::size_t k) {
+    return fmt::format("id {} at ({:.6g}, {:.6g}, {:.6g}) m", p.id[k], p.x[k].x, p.x[k].y, p.x[k].z);
+  };
+  const std::string pair = fmt::format(
+      "{} pair{} of particles overlap{}; the worst, {} and {}, by {:.4g} m ({:.3g} of the smaller diameter)", w.pairs,
+      w.pairs == 1 ? "" : "s", w.pairs == 1 ? "s" : "", at(w.first), at(w.second), w.overlap, w.overlap / smaller);
+  if (w.overlap > 0.5 * smaller && !allowed)
+    particles.fail("file", pair,
+                   "the contact law would push them apart with a huge force at the first step; fix the positions "
+                   "(or the diameters) in the file, or set particles.allow_overlap = true to run it anyway");
+  file.add_warning(fmt::format("{}: {}{}", particles.where("file"), pair,
+                               w.overlap > 0.5 * smaller ? " (particles.allow_overlap = true)" : ""));
+}
+
+}  // namespace
 
 DemCase read_dem_case(config::CaseFile& file) {
   file.accept_old_names(renamed_keys);
@@ -148,6 +200,7 @@ DemCase read_dem_case(config::CaseFile& file) {
     } catch (const Error& e) {
       throw e.with_context(particles.where("file"));
     }
+    check_overlaps(c.particles, c.solver.domain, particles, file);
   } else {
     const Table fill = particles.table("fill");
     dem::FillSpec spec;

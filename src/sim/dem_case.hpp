@@ -32,6 +32,16 @@ struct DemCase {
 /// that name the key and its place in the file.
 DemCase read_dem_case(config::CaseFile& file);
 
+/// The pairs of particles that overlap (distance below the sum of the radii) and the worst one.
+struct ParticleOverlap {
+  std::size_t pairs = 0;    ///< pairs that overlap by more than 1e-6 of the smaller diameter
+  double overlap = 0.0;     ///< the largest overlap r_i + r_j - |x_i - x_j|, m
+  std::size_t first = 0, second = 0;  ///< its particles' slots (first < second)
+};
+/// Every overlapping pair in one linked-cell pass (dem::NeighbourList without skin; periodic axes
+/// by the minimum image).
+ParticleOverlap worst_overlap(const dem::ParticleStore& particles, const dem::Domain& domain);
+
 /// The DEM step of the case against the contact time of its particles: an input Error at time.step
 /// above t_c/5 (the largest stable step); otherwise the solver's verdict (suspect above t_c/20).
 dem::TimeStepHealth check_time_step(const dem::Solver& solver, const DemCase& c);
