@@ -55,6 +55,24 @@ TEST(CliRun, RunsAndRejectsMisspeltKeys) {
   EXPECT_EQ(run_to_end("run " + file.string() + " --out " + (dir / "bad").string() + " --set time.step=1e-3"), 2);
 }
 
+// A case with a key's old name (time.dt) still runs, and the warning says where it stands and the
+// new name before the run starts; a misspelt key is still an error naming the nearest valid one.
+TEST(CliRun, AnOldKeyNameRunsWithARenameHint) {
+  test::TempDir dir("cli-old-name");
+  std::string text = case_text;
+  text.replace(text.find("step = 2e-5"), 11, "dt = 2e-5");
+  const auto file = dir.write("case.toml", text);
+  const auto r = test::run_capturing(BEDMIX_BINARY, "-q run " + file.string() + " --out " + (dir / "out").string() +
+                                                        " --set time.end=0.002 --no-pictures");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("bedmix: warning: " + file.string() + ":7:6: time.dt is the old name of time.step"),
+            std::string::npos) << r.output;
+  const auto bad = test::run_capturing(BEDMIX_BINARY, "-q run " + file.string() + " --out " + (dir / "bad").string() +
+                                                          " --set time.stpe=1e-5");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("did you mean 'step'"), std::string::npos) << bad.output;
+}
+
 TEST(CliRun, InterruptLeavesACheckpointAndResumeMatchesAStraightRun) {
   test::TempDir dir("cli-resume");
   const auto file = dir.write("case.toml", case_text);

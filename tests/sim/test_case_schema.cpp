@@ -224,6 +224,38 @@ step = 2e-5
   }
 }
 
+// The readers are the only source of user messages; a component handed a value its reader refuses
+// reports a broken contract (an internal error) that names the case key, with no made-up hint.
+TEST(CaseSchema, TwoFluidSettingsReportBrokenContractsAsInternalErrorsNamingTheKey) {
+  auto file = config::CaseFile::from_string("model = \"tfm\"\n[gas]\nexcess_velocity = 0.1\n", "tfm.toml");
+  const tfm::TwoFluidSettings valid = read_tfm_case(file.root()).settings;
+  EXPECT_NO_THROW(valid.validate("test"));
+  tfm::TwoFluidSettings s = valid;
+  s.outer_tolerance = 0.0;
+  ErrorKind kind = ErrorKind::input;
+  std::string msg = message_of([&] { s.validate("test"); }, &kind);
+  EXPECT_EQ(kind, ErrorKind::internal) << msg;
+  EXPECT_NE(msg.find("numerics.outer_tolerance; 1e-5 is the default"), std::string::npos) << msg;
+  s = valid;
+  s.gas_density = 0.0;
+  msg = message_of([&] { s.validate("test"); }, &kind);
+  EXPECT_EQ(kind, ErrorKind::internal) << msg;
+  EXPECT_NE(msg.find("gas.pressure"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("gas.density"), std::string::npos) << "no such key: " << msg;
+  s = valid;
+  s.johnson_jackson.wall_restitution = 2.0;
+  msg = message_of([&] { s.validate("test"); }, &kind);
+  EXPECT_NE(msg.find("walls.restitution"), std::string::npos) << msg;
+
+  // The same value through the case file is an input error at its key.
+  auto bad = config::CaseFile::from_string(
+      "model = \"tfm\"\n[gas]\nexcess_velocity = 0.1\n[numerics]\nouter_tolerance = 0.0\n", "tfm.toml");
+  msg = message_of([&] { read_tfm_case(bad.root()); }, &kind);
+  EXPECT_EQ(kind, ErrorKind::input) << msg;
+  EXPECT_NE(msg.find("tfm.toml:5:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("numerics.outer_tolerance"), std::string::npos) << msg;
+}
+
 // ---------------------------------------------------------------- DPM
 
 constexpr const char* dpm_case = R"(model = "dpm"
