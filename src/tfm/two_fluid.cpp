@@ -107,9 +107,17 @@ void TwoFluidSettings::validate(std::string_view where) const {
   if (!(gas_viscosity > 0.0) || !finite(gas_viscosity)) fail("gas viscosity must be > 0", "gas.viscosity");
   if (!(superficial_velocity >= 0.0) || !finite(superficial_velocity))
     fail("superficial gas velocity must be >= 0", "gas.superficial_velocity or gas.excess_velocity");
-  closures::validate(solids, at);
-  closures::validate(kinetic_theory);
-  closures::validate(frictional, solids.max_packing, at);
+  // The closures' and the distributor's own checks, reported as the contract they are here.
+  const auto contract = [&](auto&& check) {
+    try {
+      check();
+    } catch (const Error& e) {
+      throw internal_error("TwoFluidSettings: " + e.problem(), at);
+    }
+  };
+  contract([&] { closures::validate(solids, at); });
+  contract([&] { closures::validate(kinetic_theory); });
+  contract([&] { closures::validate(frictional, solids.max_packing, at); });
   if (frictional_pressure == nullptr || drag == nullptr) fail("frictional model or drag law missing", "solids.frictional, drag.model");
   if (!(max_solids_viscosity > 0.0)) fail("max_solids_viscosity must be > 0", "kinetic_theory.max_solids_viscosity");
   if (!(min_granular_temperature > 0.0)) fail("min_granular_temperature must be > 0", "none; 1e-10 m2/s2 is the default");
@@ -126,7 +134,7 @@ void TwoFluidSettings::validate(std::string_view where) const {
   if (threads < 1) fail("threads must be >= 1", "numerics.threads");
   if (distributor_slip && *distributor_slip == WallSlip::johnson_jackson)
     fail("the distributor's solids condition must be no_slip or free_slip", "walls.distributor_slip");
-  tfm::validate(distributor, at);
+  contract([&] { tfm::validate(distributor, at); });
 }
 
 struct TwoFluidSolver::Impl {

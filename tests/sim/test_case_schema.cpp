@@ -243,6 +243,10 @@ TEST(CaseSchema, TwoFluidSettingsReportBrokenContractsAsInternalErrorsNamingTheK
   EXPECT_NE(msg.find("gas.pressure"), std::string::npos) << msg;
   EXPECT_EQ(msg.find("gas.density"), std::string::npos) << "no such key: " << msg;
   s = valid;
+  s.solids.restitution = 2.0;  // the closures' own check, reported as the contract it is here
+  msg = message_of([&] { s.validate("test"); }, &kind);
+  EXPECT_EQ(kind, ErrorKind::internal) << msg;
+  s = valid;
   s.johnson_jackson.wall_restitution = 2.0;
   msg = message_of([&] { s.validate("test"); }, &kind);
   EXPECT_NE(msg.find("walls.restitution"), std::string::npos) << msg;
