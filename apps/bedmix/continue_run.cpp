@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "core/error.hpp"
+#include "sim/case_schema.hpp"
 
 namespace bedmix::cli {
 namespace fs = std::filesystem;
@@ -67,6 +68,11 @@ RunRelation compare_with_run(const std::string& expected_text, const std::string
   if (expected_text == previous_text) return RunRelation::same;
   config::CaseFile previous = config::CaseFile::from_string(previous_text, "case.toml");
   config::CaseFile expected = config::CaseFile::from_string(expected_text, "case.toml");
+  // A run made before a key was renamed is the same case as one made after (sim/case_schema.hpp).
+  for (config::CaseFile* f : {&previous, &expected}) {
+    f->accept_old_names(sim::renamed_keys);
+    f->rewrite_old_names();
+  }
   const double old_end = end_of(previous), new_end = end_of(expected);
   if (new_end < old_end) return RunRelation::different;
   const std::string end = fmt::format("time.end={:.17g}", old_end);  // one spelling on both sides

@@ -458,6 +458,26 @@ void CaseFile::accept_old_names(std::span<const KeyRename> renames) {
   }
 }
 
+void CaseFile::rewrite_old_names() {
+  for (const KeyRename& r : renames_) {
+    if (!find(std::string(r.old_key)) || find(std::string(r.new_key))) continue;
+    const auto old_parts = split(r.old_key, '.');
+    const auto new_parts = split(r.new_key, '.');
+    // The old key's table (it exists: find() found the key in it) and the new key's (made if absent).
+    std::vector<toml::table*> old_tables{&doc_->root};
+    for (std::size_t i = 0; i + 1 < old_parts.size(); ++i) old_tables.push_back(old_tables.back()->get(old_parts[i])->as_table());
+    toml::table* target = &doc_->root;
+    for (std::size_t i = 0; i + 1 < new_parts.size(); ++i) {
+      if (!target->get(new_parts[i])) target->insert_or_assign(new_parts[i], toml::table{});
+      target = target->get(new_parts[i])->as_table();
+      if (!target) return;  // the new key's parent is a value in this file: leave the file as it is
+    }
+    target->insert_or_assign(new_parts.back(), *old_tables.back()->get(old_parts.back()));
+    old_tables.back()->erase(old_parts.back());
+    for (std::size_t i = old_tables.size() - 1; i > 0 && old_tables[i]->empty(); --i) old_tables[i - 1]->erase(old_parts[i - 1]);
+  }
+}
+
 void CaseFile::add_warning(std::string warning) const { warnings_.push_back(std::move(warning)); }
 
 const void* CaseFile::find(const std::string& path) const {

@@ -139,6 +139,10 @@ class CaseFile {
   /// old key's value when only that is given (with a warning naming file:line, the old and the new
   /// name), and an input Error when both are given. The strings must outlive the file.
   void accept_old_names(std::span<const KeyRename> renames);
+  /// Moves every key the file gives under an old name to its new name (a key given under both
+  /// names stays as it is), so that a case written before a rename compares equal to the same case
+  /// written after it (to_toml). A table left empty by the moves goes too.
+  void rewrite_old_names();
   /// The warnings collected while reading (old key names, questionable values), in order.
   const std::vector<std::string>& warnings() const { return warnings_; }
   void add_warning(std::string warning) const;

@@ -218,5 +218,23 @@ TEST(CliStudy, ALongerTimeEndContinuesTheFinishedCasesFromTheirCheckpoints) {
   EXPECT_EQ(bedmix("study " + file.string() + " --vary gas.pressure=2e5 --set time.end=0.01 --out " + out.string()), 2);
 }
 
+// A study run before keys were renamed, rerun with the renamed case: the same case, nothing to do.
+TEST(CliStudy, ACaseWithRenamedKeysIsTheSameCaseAsBefore) {
+  test::TempDir dir("cli-study-renamed");
+  std::string old_text = test::tiny_tfm_case;
+  const std::string now = "[output]\nlog_every = 1e-3\nevery = 1e-3\n";
+  old_text.replace(old_text.find(now), now.size(), "sample_interval = 1e-3\nsnapshot_interval = 1e-3\n");
+  ASSERT_NE(old_text.find("[time]\nend = 0.005\nstep = 2e-5\nsample_interval"), std::string::npos) << old_text;
+  const auto old_file = dir.write("old.toml", old_text);
+  const auto new_file = dir.write("new.toml", test::tiny_tfm_case);
+  const auto out = dir / "study";
+  ASSERT_EQ(bedmix("study " + old_file.string() + " --vary gas.pressure=2e5 --out " + out.string()), 0);
+  const fs::path case_dir = out / "gas.pressure=2e5";
+  const std::string before = slurp(case_dir / "log.txt");
+  ASSERT_EQ(bedmix("study " + new_file.string() + " --vary gas.pressure=2e5 --out " + out.string()), 0);
+  EXPECT_EQ(slurp(case_dir / "log.txt"), before) << "not run again";
+  EXPECT_EQ(manifest(out)["cases"][0]["status"], "done");
+}
+
 }  // namespace
 }  // namespace bedmix

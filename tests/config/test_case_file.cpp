@@ -174,6 +174,19 @@ TEST(CaseFile, AnOldNameSetOnTheCommandLineWorksToo) {
   EXPECT_NE(c.warnings()[0].find("--set time.dt=3e-5"), std::string::npos) << c.warnings()[0];
 }
 
+TEST(CaseFile, OldNamesAreRewrittenToTheNewOnesForComparison) {
+  auto old = CaseFile::from_string("[time]\nend = 1.0\ndt = 2e-5\n[output]\nlog_every = 0.1\n", "old.toml");
+  auto moved = CaseFile::from_string("[time]\nsnapshot_interval = 0.01\n[output]\nlog_every = 0.1\n", "old.toml");
+  auto now = CaseFile::from_string("[time]\nend = 1.0\nstep = 2e-5\n[output]\nlog_every = 0.1\n", "new.toml");
+  auto now_moved = CaseFile::from_string("[output]\nlog_every = 0.1\nevery = 0.01\n", "new.toml");
+  for (CaseFile* c : {&old, &moved, &now, &now_moved}) {
+    c->accept_old_names(test_renames);
+    c->rewrite_old_names();
+  }
+  EXPECT_EQ(old.to_toml(), now.to_toml());
+  EXPECT_EQ(moved.to_toml(), now_moved.to_toml()) << "the emptied [time] goes";
+}
+
 TEST(CaseFile, WithoutTheRenameTheOldKeyIsUnknown) {
   auto c = CaseFile::from_string("[time]\ndt = 2e-5\n", "case.toml");
   EXPECT_DOUBLE_EQ(c.root().table("time").number("step", 1e-5), 1e-5);
