@@ -30,7 +30,7 @@ model = "dem"
 lower = [0.0, 0.0, 0.0]
 upper = [0.01, 0.01, 0.03]
 [time]
-dt = 2e-5
+step = 2e-5
 end = 0.01
 [particles]
 diameter = 1e-3
@@ -145,7 +145,7 @@ TEST(CliStudy, RejectsAMisspeltVaryKeyBeforeRunningAnything) {
   EXPECT_EQ(bedmix("study " + file.string() + " --vary particles.densty=925,1100 --out " + (dir / "a").string()), 2);
   EXPECT_FALSE(fs::exists(dir / "a"));
   // also when only one combination is wrong (a value out of range)
-  EXPECT_EQ(bedmix("study " + file.string() + " --vary time.dt=2e-5,-1 --out " + (dir / "b").string()), 2);
+  EXPECT_EQ(bedmix("study " + file.string() + " --vary time.step=2e-5,-1 --out " + (dir / "b").string()), 2);
   EXPECT_FALSE(fs::exists(dir / "b"));
   EXPECT_EQ(bedmix("study " + file.string() + " --vary particles.density --out " + (dir / "c").string()), 2);
 }
@@ -216,6 +216,24 @@ TEST(CliStudy, ALongerTimeEndContinuesTheFinishedCasesFromTheirCheckpoints) {
   EXPECT_EQ(slurp(case_dir / "log.txt"), before);
   // An earlier end is a different case.
   EXPECT_EQ(bedmix("study " + file.string() + " --vary gas.pressure=2e5 --set time.end=0.01 --out " + out.string()), 2);
+}
+
+// A study run before keys were renamed, rerun with the renamed case: the same case, nothing to do.
+TEST(CliStudy, ACaseWithRenamedKeysIsTheSameCaseAsBefore) {
+  test::TempDir dir("cli-study-renamed");
+  std::string old_text = test::tiny_tfm_case;
+  const std::string now = "[output]\nlog_every = 1e-3\nevery = 1e-3\n";
+  old_text.replace(old_text.find(now), now.size(), "sample_interval = 1e-3\nsnapshot_interval = 1e-3\n");
+  ASSERT_NE(old_text.find("[time]\nend = 0.005\nstep = 2e-5\nsample_interval"), std::string::npos) << old_text;
+  const auto old_file = dir.write("old.toml", old_text);
+  const auto new_file = dir.write("new.toml", test::tiny_tfm_case);
+  const auto out = dir / "study";
+  ASSERT_EQ(bedmix("study " + old_file.string() + " --vary gas.pressure=2e5 --out " + out.string()), 0);
+  const fs::path case_dir = out / "gas.pressure=2e5";
+  const std::string before = slurp(case_dir / "log.txt");
+  ASSERT_EQ(bedmix("study " + new_file.string() + " --vary gas.pressure=2e5 --out " + out.string()), 0);
+  EXPECT_EQ(slurp(case_dir / "log.txt"), before) << "not run again";
+  EXPECT_EQ(manifest(out)["cases"][0]["status"], "done");
 }
 
 }  // namespace

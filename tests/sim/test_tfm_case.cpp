@@ -7,10 +7,12 @@
 #include "config/case_file.hpp"
 #include "core/error.hpp"
 #include "fluid/gas.hpp"
-#include "tfm/tfm_case.hpp"
+#include "sim/tfm_case.hpp"
 
 namespace bedmix::tfm {
 namespace {
+
+using sim::read_tfm_case;
 
 const std::string paper_case = std::string(BEDMIX_SOURCE_DIR) + "/cases/paper/tfm.toml";
 
@@ -54,15 +56,15 @@ TEST(TfmCase, KineticTheoryPresetIsChosenByName) {
   EXPECT_EQ(c.settings.kinetic_theory.conductivity, &closures::nieuwland_conductivity);
 }
 
-// solids.friction: the kinetic theory takes the Jenkins-Zhang effective restitution of the normal one.
+// contact.friction: the kinetic theory takes the Jenkins-Zhang effective restitution of the normal one.
 TEST(TfmCase, ParticleFrictionGivesTheEffectiveRestitution) {
   auto file = config::CaseFile::from_file(paper_case);
-  file.set("solids.restitution=0.97");
-  file.set("solids.friction=0.1");
+  file.set("contact.restitution=0.97");
+  file.set("contact.friction=0.1");
   EXPECT_NEAR(read_tfm_case(file.root()).settings.solids.restitution, 0.8579204, 1e-7);
-  file.set("solids.friction=0.0");
+  file.set("contact.friction=0.0");
   EXPECT_EQ(read_tfm_case(file.root()).settings.solids.restitution, 0.97);
-  file.set("solids.friction=0.3");
+  file.set("contact.friction=0.3");
   try {
     read_tfm_case(file.root());
     FAIL() << "expected an input error";
