@@ -11,6 +11,7 @@
 #include "core/named.hpp"
 #include "core/strings.hpp"
 #include "io/frame_reader.hpp"
+#include "io/mix_files.hpp"
 #include "io/results.hpp"
 #include "mixing/analysis.hpp"
 #include "mixing/fit.hpp"
@@ -43,17 +44,11 @@ struct MixArgs {
 };
 
 std::vector<mixing::Method> parse_methods(const std::string& list) {
-  std::vector<std::string_view> valid;
-  for (const auto& n : mixing::method_short_names) valid.push_back(n.name);
-  for (const auto& n : mixing::method_names) valid.push_back(n.name);
   std::vector<mixing::Method> out;
   for (std::string_view name : split(list, ',')) {
     if (name.empty()) continue;
-    std::optional<mixing::Method> m;
-    for (const auto& n : mixing::method_short_names) if (n.name == name) m = n.value;
-    for (const auto& n : mixing::method_names) if (n.name == name) m = n.value;
-    if (!m) throw Error("unknown mixing method '" + std::string(name) + "'", "--methods " + list, suggestion(name, valid));
-    if (std::find(out.begin(), out.end(), *m) == out.end()) out.push_back(*m);
+    const mixing::Method m = mixing::method_by_name(name, "--methods " + list);
+    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
   }
   if (out.empty()) throw Error("--methods names no method", "--methods " + list, "e.g. --methods ah,lacey,nn,nd");
   return out;
@@ -119,45 +114,18 @@ void run_mix(const MixArgs& args, const GlobalOptions& global) {
   const mixing::FitModel fit_model = lookup(mixing::fit_model_names, args.fit, "fit model", "--fit");
 
   std::vector<std::filesystem::path> files(args.files.begin(), args.files.end());
-  io::FrameReader reader(files, ropt);
-  const std::filesystem::path out_dir = args.out.empty() ? default_out_dir(reader.files().front()) : std::filesystem::path(args.out);
-
   TerminalProgress progress("bedmix mix", !quiet);
-  std::optional<mixing::Analysis> analysis;
-  std::size_t particles = 0;
-  mixing::Snapshot current;  // one snapshot, its memory reused frame after frame
-  const mixing::Snapshot* frame = &current;
-  while (reader.next(current)) {
-    if (!analysis) {
-      for (Axis a : aopt.axes) {
-        if (!frame->has_axis[index(a)]) {
-          throw Error(fmt::format("axis {} is not in the data (every particle of the first frame has the same {})", name(a), name(a)),
-                      reader.files().front().string(), "leave it out of --axes (the default is every axis of the data)");
-        }
-      }
-      particles = frame->size();
-      analysis.emplace(aopt);
-    }
-    try {
-      analysis->add(*frame);
-    } catch (const Error& e) {
-      throw e.with_context(reader.last_frame_where());
-    }
-    progress.report(reader.fraction_done(), 1.0, fmt::format("frame {}, t = {:.4g} s", reader.frames_read(), frame->time));
-  }
-  progress.finish();
-
-  std::vector<io::FittedCurve> curves;
-  for (const auto& c : analysis->curves()) curves.push_back(io::from_curve(c));
-  io::fit_curves(curves, fit_model);
+  io::MixFilesResult mixed = io::mix_files(files, ropt, aopt, fit_model, &progress);
+  const std::filesystem::path out_dir = args.out.empty() ? default_out_dir(mixed.files.front()) : std::filesystem::path(args.out);
+  const std::vector<io::FittedCurve>& curves = mixed.curves;
+  const std::size_t particles = mixed.particles;
 
   io::RunInfo info;
   info.command = "mix";
-  for (const auto& f : reader.files()) info.inputs.push_back(f.string());
-  info.frames = reader.frames_read();
+  for (const auto& f : mixed.files) info.inputs.push_back(f.string());
+  info.frames = mixed.frames;
   info.particles = particles;
-  info.notes = reader.notes();
-  for (const auto& n : analysis->notes()) info.notes.push_back(n);
+  info.notes = mixed.notes;
   info.options = {{"methods", args.methods}, {"axes", args.axes.empty() ? "all of the data" : args.axes},
                   {"colour", args.colour},   {"cells", args.cells.empty() ? "automatic" : args.cells},
                   {"cell_size", args.cell_size ? fmt::format("{}", *args.cell_size) : ""},

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
-#include <array>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -18,9 +17,7 @@
 #include "core/error.hpp"
 #include "io/results.hpp"
 #include "paper_tfm_case.hpp"
-#include "sim/dem_run.hpp"
-#include "sim/dpm_run.hpp"
-#include "sim/tfm_run.hpp"
+#include "sim/run_case.hpp"
 #include "terminal_progress.hpp"
 
 namespace bedmix::cli {
@@ -50,20 +47,7 @@ void print_mixing(const std::vector<io::FittedCurve>& curves, const char* of_wha
   fmt::print("(every curve's fit and the reason for each missing t95: mixing_times.csv and log.txt)\n");
 }
 
-void run_tfm(config::CaseFile& file, const std::filesystem::path& out_dir, bool resume, bool quiet, bool pictures) {
-  TerminalProgress progress("tfm", !quiet);
-  sim::TfmRunOptions options;
-  options.out_dir = out_dir;
-  options.progress = &progress;
-  options.resume = resume;
-  options.pictures = pictures;
-  options.stop_requested = &stop_requested;
-  stop_requested.store(false);
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
-  const sim::TfmRunSummary r = sim::run_tfm_case(file, options);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+void print_tfm_summary(const sim::TfmRunSummary& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
   for (const auto& w : r.warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
   if (!r.completed) {
     fmt::print(stderr, "bedmix: stopped at t = {:.6g} s with a checkpoint; continue with `bedmix run --resume {}`\n",
@@ -137,34 +121,31 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
     for (const auto& s : args.sets) file.set(s);
   }
 
-  static constexpr std::array<std::string_view, 3> models{"dem", "dpm", "tfm"};
-  const std::string model = file.root().choice("model", "dem", models);
-  if (model == "tfm") {
-    run_tfm(file, out_dir, !args.resume.empty(), quiet, !args.no_pictures);
-    return;
-  }
-
-  stop_requested.store(false);
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
+  const std::string model = sim::case_model(file);
   const bool coupled = model == "dpm";
-  TerminalProgress progress(coupled ? "dpm" : "dem", !quiet);
+  TerminalProgress progress(model, !quiet);
   sim::RunOptions options;
   options.out_dir = out_dir;
   options.resume = !args.resume.empty();
   options.pictures = !args.no_pictures;
   options.progress = &progress;
   options.stop_requested = &stop_requested;
-  sim::DpmRunResult coupled_result;
-  if (coupled) coupled_result = sim::run_dpm_case(file, options);
-  const sim::RunResult r = coupled ? coupled_result : sim::run_dem_case(file, options);
+  stop_requested.store(false);
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+  const sim::CaseResult result = sim::run_case(file, options);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  if (const auto* tfm = std::get_if<sim::TfmRunSummary>(&result)) {
+    print_tfm_summary(*tfm, out_dir, quiet, options.pictures);
+    return;
+  }
+  const sim::RunResult& r = coupled ? std::get<sim::DpmRunResult>(result) : std::get<sim::RunResult>(result);
 
   for (const auto& w : r.warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
   fmt::print("bedmix run: {} particles, t = {:.6g} s after {} steps, {} frames in {}/ ({:.3g} particle-steps/s)\n",
              r.particles, r.time, r.steps, r.frames, out_dir.string(), r.particle_steps_per_second);
-  if (coupled) print_dpm_summary(coupled_result, out_dir, quiet, options.pictures);
+  if (coupled) print_dpm_summary(std::get<sim::DpmRunResult>(result), out_dir, quiet, options.pictures);
   else if (r.completed && options.pictures) fmt::print("pictures of the bed in {}/pictures/\n", out_dir.string());
   if (!r.completed) {
     fmt::print(stderr, "bedmix: stopped at t = {:.6g} s with a checkpoint; continue with `bedmix run --resume {}`\n",

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/error.hpp"
+#include "core/strings.hpp"
 #include "mixing/indices.hpp"
 #include "mixing/neighbours.hpp"
 
@@ -59,6 +60,19 @@ void validate_options(const AnalysisOptions& o) {
   }
   if (o.random_pairs_per_particle < 1) bad("random_pairs_per_particle < 1", "give 1 or more (default 10)");
 }
+
+}  // namespace
+
+Method method_by_name(std::string_view name, std::string_view where) {
+  for (const auto& n : method_short_names) if (n.name == name) return n.value;
+  for (const auto& n : method_names) if (n.name == name) return n.value;
+  std::vector<std::string_view> valid;
+  for (const auto& n : method_short_names) valid.push_back(n.name);
+  for (const auto& n : method_names) valid.push_back(n.name);
+  throw Error("unknown mixing method '" + std::string(name) + "'", std::string(where), suggestion(name, valid));
+}
+
+namespace {
 
 struct Pending {
   std::size_t curve;

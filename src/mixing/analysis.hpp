@@ -40,6 +40,9 @@ inline constexpr std::array<Named<Method>, 4> method_short_names{{
     {"nn", Method::nearest_neighbours},
     {"nd", Method::neighbour_distance},
 }};
+/// A method by its name or short form; an unknown name is an input Error at `where` with the
+/// nearest valid name.
+Method method_by_name(std::string_view name, std::string_view where);
 
 enum class Colouring {
   median,  ///< per axis: the lower half of the reference frame along that axis is white (the paper)
