@@ -19,6 +19,10 @@ packages=(
   libbenchmark-dev     # bench/
   gnuplot-nox          # PNG plots of mixing curves and fits
   python3              # the study analysis scripts in scripts/ and their test
+  pybind11-dev python3-pybind11 python3-dev  # the Python module (python/; optional: skipped with a message without them)
+  python3-numpy        # numpy arrays in and out of the Python module
+  python3-pytest       # the Python module's tests (tests/python/)
+  python3-matplotlib   # examples/python_mixing.py plots
 )
 
 if (($# > 0)); then packages=("$@"); fi
