@@ -264,11 +264,12 @@ and its reason says why. Mismatched lengths, NaN or times that do not increase r
       .def_readonly("notes", &io::MixFilesResult::notes, "The reader's notes, then the analysis'.")
       .def("curve",
            [](const io::MixFilesResult& r, const std::string& method, const std::string& axis) {
+             std::string names;
              for (const auto& c : r.curves) {
                if (c.method == method && c.axis == axis) return py::cast(c);
+               names += (names.empty() ? "" : ", ") + c.method + " " + c.axis;
              }
-             throw Error("no curve " + method + " along " + axis, "bedmix.MixResult.curve",
-                         "the curves are: see .curves (method names as in mixing.csv)");
+             throw Error("no curve " + method + " along " + axis, "bedmix.MixResult.curve", "the curves are: " + names);
            },
            py::arg("method"), py::arg("axis"), "The curve of one method and axis.")
       .def("summary", [](const io::MixFilesResult& r) { return io::mixing_summary_table(r.curves); },
@@ -277,10 +278,12 @@ and its reason says why. Mismatched lengths, NaN or times that do not increase r
   m.def(
       "mix",
       [](py::handle files, std::optional<std::filesystem::path> out, const std::string& fit, py::kwargs kwargs) {
+        // The options as given, for summary.json (the CLI records its own there the same way).
+        std::vector<std::pair<std::string, std::string>> given{{"fit", fit}};
+        for (auto item : kwargs) given.emplace_back(py::str(item.first), py::str(item.second));
         Options o(std::move(kwargs), "bedmix.mix");
         const io::ReaderOptions r = reader_options(o);
-        mixing::AnalysisOptions a = analysis_options(o);
-        a.common_ids = r.allow_changing_ids;  // one switch for both, as --common-ids
+        const mixing::AnalysisOptions a = analysis_options(o);  // common_ids sets both, as --common-ids
         o.finish();
         const auto model = fit_model(fit, "bedmix.mix, fit");
         const std::vector<std::filesystem::path> paths = paths_of(files);
@@ -293,7 +296,7 @@ and its reason says why. Mismatched lengths, NaN or times that do not increase r
           info.frames = result.frames;
           info.particles = result.particles;
           info.notes = result.notes;
-          info.options = {{"fit", fit}};
+          info.options = std::move(given);
           for (const auto& w : io::write_mixing_results(*out, info, result.curves)) result.notes.push_back("warning: " + w);
         }
         return result;

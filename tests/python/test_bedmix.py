@@ -106,7 +106,12 @@ def test_mix_with_options_equals_cli(tmp_path):
 def test_mix_vtk_equals_cli(tmp_path, files):
     out = tmp_path / "cli"
     assert cli("mix", *files, "--out", out, "--dt", "1e-5").returncode == 0
-    assert_same_as_cli(bedmix.mix(files, dt=1e-5).curves, out)
+    result = bedmix.mix(files, dt=1e-5, out=tmp_path / "py")
+    assert_same_as_cli(result.curves, out)
+    for name in ["mixing.csv", "mixing_times.csv"]:  # and the same files
+        assert (tmp_path / "py" / name).read_text() == (out / name).read_text()
+    with pytest.raises(bedmix.InputError, match="the curves are: average_height x"):
+        result.curve("lacey", "w")
 
 
 def test_streamed_analysis_equals_mix(brownian):
