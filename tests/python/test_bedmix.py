@@ -28,6 +28,25 @@ LIGGGHTS = SOURCE / "tests" / "io" / "data" / "liggghts" / "post"
 TINY_TFM_CASE = re.search(r'tiny_tfm_case = R"\((.*?)\)";', (SOURCE / "tests" / "cli" / "tiny_cases.hpp").read_text(),
                           re.S).group(1)
 
+# A DEM box of 200 particles (as tests/cli/test_cli_run.cpp's case, smaller).
+TINY_DEM_CASE = """
+model = "dem"
+[domain]
+lower = [0.0, 0.0, 0.0]
+upper = [0.01, 0.01, 0.04]
+[time]
+dt = 2e-5
+end = 0.2
+[particles]
+diameter = 1e-3
+density = 925.0
+[particles.fill]
+count = 200
+[output]
+every = 0.001
+checkpoint_every = 1.0
+"""
+
 
 @pytest.fixture(scope="module")
 def brownian():
@@ -178,6 +197,16 @@ def test_example_script_reproduces_cli(tmp_path, brownian):
     assert f"{z.t95:.3g} +- {z.fit.t95_stderr:.2g}" in r.stdout
 
 
+def test_run_tiny_dem(tmp_path):
+    case = tmp_path / "dem.toml"
+    case.write_text(TINY_DEM_CASE)
+    result = bedmix.run(case, out=tmp_path / "dem", set={"time.end": 0.002, "output.formats": ["lammps"]})
+    assert result["model"] == "dem" and result["completed"] and result["particles"] == 200
+    assert result["curves"] == [] and result["steps"] == 100
+    frames = bedmix.read_frames(sorted((tmp_path / "dem" / "dump").glob("*.lammpstrj")))
+    assert len(frames[-1]) == 200 and frames[-1].time == pytest.approx(0.002)
+
+
 # ---------------------------------------------------------------------------------------------
 # Analytic answers
 
@@ -295,8 +324,9 @@ def test_frame_from_arrays_owns_a_copy():
     np.testing.assert_array_equal(frame.positions, p)
     f32 = bedmix.Frame(p.astype(np.float32))  # converted, not refused
     np.testing.assert_allclose(f32.positions, p, rtol=1e-6)
-    two_d = bedmix.Frame(p[:, :2])
-    assert two_d.axes == ["x", "y"]
+    two_d = bedmix.Frame(p[:, :2], types=p[:, 0] > p[:, 0].mean())  # boolean colours
+    assert two_d.axes == ["x", "y"] and set(two_d.types) == {0, 1}
+    assert set(bedmix.mixing_indices(two_d, colouring="type", methods=["lacey"])["lacey"]) == {"all"}
     np.testing.assert_array_equal(bedmix.Frame(p, ids=np.arange(100, dtype=np.int32)).ids, np.arange(100))
 
 
