@@ -24,23 +24,7 @@ using test::slurp;
 
 int bedmix(const std::string& args) { return test::run_quietly(BEDMIX_BINARY, args); }
 
-constexpr const char* dem_case = R"(
-model = "dem"
-[domain]
-lower = [0.0, 0.0, 0.0]
-upper = [0.01, 0.01, 0.03]
-[time]
-dt = 2e-5
-end = 0.01
-[particles]
-diameter = 1e-3
-density = 925.0
-[particles.fill]
-count = 200
-[output]
-every = 0.002
-formats = ["lammps"]
-)";
+constexpr const char* dem_case = test::tiny_dem_case;
 
 
 nlohmann::json manifest(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "study.json")); }

@@ -2,6 +2,25 @@
 // Tiny cases the CLI tests run: quick enough for the default test run.
 namespace bedmix::test {
 
+/// A DEM box of 200 particles, 10 ms (500 steps), LAMMPS dumps every 2 ms.
+inline constexpr const char* tiny_dem_case = R"(
+model = "dem"
+[domain]
+lower = [0.0, 0.0, 0.0]
+upper = [0.01, 0.01, 0.03]
+[time]
+dt = 2e-5
+end = 0.01
+[particles]
+diameter = 1e-3
+density = 925.0
+[particles.fill]
+count = 200
+[output]
+every = 0.002
+formats = ["lammps"]
+)";
+
 /// The TFM bed on a coarse 2D grid (10 x 40 cells), 400 tracers, 5 ms (250 steps).
 inline constexpr const char* tiny_tfm_case = R"(
 model = "tfm"

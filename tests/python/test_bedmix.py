@@ -24,28 +24,15 @@ BROWNIAN = SOURCE / "examples" / "brownian-bed" / "dump.lammpstrj.gz"
 VTK = SOURCE / "tests" / "io" / "data" / "vtk"
 LIGGGHTS = SOURCE / "tests" / "io" / "data" / "liggghts" / "post"
 
-# The tiny two-fluid bed the CLI tests run (10 x 40 cells, 400 tracers, 5 ms), from its one source.
-TINY_TFM_CASE = re.search(r'tiny_tfm_case = R"\((.*?)\)";', (SOURCE / "tests" / "cli" / "tiny_cases.hpp").read_text(),
-                          re.S).group(1)
 
-# A DEM box of 200 particles (as tests/cli/test_cli_run.cpp's case, smaller).
-TINY_DEM_CASE = """
-model = "dem"
-[domain]
-lower = [0.0, 0.0, 0.0]
-upper = [0.01, 0.01, 0.04]
-[time]
-dt = 2e-5
-end = 0.2
-[particles]
-diameter = 1e-3
-density = 925.0
-[particles.fill]
-count = 200
-[output]
-every = 0.001
-checkpoint_every = 1.0
-"""
+def tiny_case(name):
+    """A case of tests/cli/tiny_cases.hpp, the tiny cases the CLI tests run, from their one source."""
+    text = (SOURCE / "tests" / "cli" / "tiny_cases.hpp").read_text()
+    return re.search(name + r' = R"\((.*?)\)";', text, re.S).group(1)
+
+
+TINY_TFM_CASE = tiny_case("tiny_tfm_case")  # 10 x 40 cells, 400 tracers, 5 ms
+TINY_DEM_CASE = tiny_case("tiny_dem_case")  # 200 particles, 10 ms
 
 
 @pytest.fixture(scope="module")
@@ -200,7 +187,7 @@ def test_example_script_reproduces_cli(tmp_path, brownian):
 def test_run_tiny_dem(tmp_path):
     case = tmp_path / "dem.toml"
     case.write_text(TINY_DEM_CASE)
-    result = bedmix.run(case, out=tmp_path / "dem", set={"time.end": 0.002, "output.formats": ["lammps"]})
+    result = bedmix.run(case, out=tmp_path / "dem", set={"time.end": 0.002, "output.formats": ["lammps"], "output.every": 0.001})
     assert result["model"] == "dem" and result["completed"] and result["particles"] == 200
     assert result["curves"] == [] and result["steps"] == 100
     frames = bedmix.read_frames(sorted((tmp_path / "dem" / "dump").glob("*.lammpstrj")))
