@@ -42,11 +42,11 @@ function(bedmix_test name)
 endfunction()
 
 # bedmix_globbed_component(NAME DEPENDS libs...)
-# A component whose sources are every .cpp in its folder (CONFIGURE_DEPENDS re-globs on build),
-# so that adding a file needs no edit of a shared list.
+# A component whose sources are every .cpp in its folder and its subfolders (src/fluid/linear/)
+# (CONFIGURE_DEPENDS re-globs on build), so that adding a file needs no edit of a shared list.
 function(bedmix_globbed_component name)
   cmake_parse_arguments(ARG "" "" "DEPENDS" ${ARGN})
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   if(sources)
     bedmix_component(${name} SOURCES ${sources} DEPENDS ${ARG_DEPENDS})
   else()  # headers only, so far
@@ -58,7 +58,7 @@ function(bedmix_globbed_component name)
 endfunction()
 
 # bedmix_globbed_tests(COMPONENT DEPENDS libs...)
-# tests/<component>/test_*.cpp    -> test_<component>         label unit
+# tests/<component>/test_*.cpp    -> test_<component>         label unit (subfolders too, as src/fluid/linear/)
 # tests/<component>/verify_*.cpp  -> test_<component>_verify  label verify (physics checks)
 # tests/<component>/slow_*.cpp    -> test_<component>_slow    label slow (long validations: not in the
 #                                                             default test run; scripts/validate.sh runs them)
@@ -67,7 +67,7 @@ endfunction()
 function(bedmix_globbed_tests component)
   cmake_parse_arguments(ARG "" "" "DEPENDS" ${ARGN})
   foreach(kind test verify slow fuzz)
-    file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}_*.cpp)
+    file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}_*.cpp)
     if(sources)
       if(kind STREQUAL test)
         set(exe test_${component})

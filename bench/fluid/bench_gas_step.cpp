@@ -17,13 +17,14 @@
 #include <vector>
 
 #include "closures/drag.hpp"
-#include "fluid/banded_cholesky.hpp"
+#include "fluid/linear/banded_cholesky.hpp"
 #include "core/rng.hpp"
 #include "fluid/gas.hpp"
 #include "fluid/gas_solver.hpp"
 
 namespace bedmix::fluid {
 namespace {
+using linear::BandedCholesky;
 
 struct BedFixture {
   Grid grid;

@@ -1,6 +1,6 @@
 // The two-fluid solver's direct solvers on the paper's 20 x 120 grid: the banded LU of the
-// granular-temperature matrix (tfm::BandedMatrix, half-bandwidth nx = 20) and, for comparison, the
-// band Cholesky of the pressure matrix (fluid::BandedCholesky), each with a five-point matrix of
+// granular-temperature matrix (fluid::linear::BandedLU, half-bandwidth nx = 20) and, for comparison, the
+// band Cholesky of the pressure matrix (fluid::linear::BandedCholesky), each with a five-point matrix of
 // the solver's shape (strictly diagonally dominant; symmetric for the Cholesky). Times
 // factorisation and solve separately.
 #include <benchmark/benchmark.h>
@@ -8,8 +8,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "fluid/banded_cholesky.hpp"
-#include "tfm/banded.hpp"
+#include "fluid/linear/banded_cholesky.hpp"
+#include "fluid/linear/banded_lu.hpp"
 
 namespace {
 
@@ -20,7 +20,7 @@ constexpr std::size_t nx = 20, nz = 120, n = nx * nz;
 // Off-diagonal coupling of cells p and q (symmetric, varying from cell to cell).
 double coupling(std::size_t p, std::size_t q) { return 1.0 + 0.3 * static_cast<double>((p * 7 + q * 13) % 11) / 11.0; }
 
-void assemble(tfm::BandedMatrix& a) {
+void assemble(fluid::linear::BandedLU& a) {
   a.clear();
   for (std::size_t p = 0; p < n; ++p) {
     double diag = 0.05 + 0.01 * static_cast<double>(p % 7);
@@ -35,7 +35,7 @@ void assemble(tfm::BandedMatrix& a) {
   }
 }
 
-void assemble(fluid::BandedCholesky& a) {
+void assemble(fluid::linear::BandedCholesky& a) {
   a.clear();
   for (std::size_t p = 0; p < n; ++p) {
     double diag = 0.05;
@@ -73,17 +73,17 @@ void solve(benchmark::State& state) {
 }
 
 void BM_BandedLuClear(benchmark::State& state) {
-  tfm::BandedMatrix a(n, nx);
+  fluid::linear::BandedLU a(n, nx);
   for (auto _ : state) {
     a.clear();
     benchmark::ClobberMemory();
   }
 }
 
-BENCHMARK_TEMPLATE(factorize, tfm::BandedMatrix)->Name("BM_BandedLuFactorize")->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(solve, tfm::BandedMatrix)->Name("BM_BandedLuSolve")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(factorize, fluid::linear::BandedLU)->Name("BM_BandedLuFactorize")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(solve, fluid::linear::BandedLU)->Name("BM_BandedLuSolve")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BandedLuClear)->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(factorize, fluid::BandedCholesky)->Name("BM_BandedCholeskyFactorize")->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(solve, fluid::BandedCholesky)->Name("BM_BandedCholeskySolve")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(factorize, fluid::linear::BandedCholesky)->Name("BM_BandedCholeskyFactorize")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(solve, fluid::linear::BandedCholesky)->Name("BM_BandedCholeskySolve")->Unit(benchmark::kMicrosecond);
 
 }  // namespace

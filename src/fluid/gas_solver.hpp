@@ -42,7 +42,7 @@ inline constexpr std::array<Named<PressureSolver>, 7> pressure_solvers{{
     {"ldlt", PressureSolver::sparse_ldlt},                   // SimplicialLDLT (direct, AMD ordering)
     // CG preconditioned by an earlier step's LDLT factor, refactorised when CG needs > 4 iterations
     {"lagged_ldlt", PressureSolver::lagged_ldlt},
-    // Dense-band Cholesky (fluid/banded_cholesky.hpp), cells numbered along the shortest axes
+    // Dense-band Cholesky (fluid/linear/banded_cholesky.hpp), cells numbered along the shortest axes
     // first, factorised every step; needs an active non-periodic axis (else ldlt is used)
     {"banded", PressureSolver::banded},
     // CG preconditioned by an earlier step's banded factor (as lagged_ldlt); else lagged_ldlt

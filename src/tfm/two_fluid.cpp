@@ -1,8 +1,6 @@
 #include "tfm/two_fluid.hpp"
 
-#include <Eigen/Sparse>
-#include <Eigen/IterativeLinearSolvers>
-#include <Eigen/SparseLU>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -13,8 +11,9 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
-#include "fluid/banded_cholesky.hpp"
-#include "tfm/banded.hpp"
+#include "fluid/linear/banded_cholesky.hpp"
+#include "fluid/linear/banded_lu.hpp"
+#include "fluid/linear/sparse_solvers.hpp"
 #include "tfm/distributor.hpp"
 
 namespace bedmix::tfm {
@@ -156,9 +155,9 @@ struct TwoFluidSolver::Impl {
   // normal to a (b != a), of the iterate the closures, drag and momentum of this outer iteration use
   std::array<std::array<std::vector<double>, 3>, 3> transverse_gas, transverse_solids;
 
-  // Pressure and granular temperature: direct LU inside the band (tfm/banded.hpp), assembled in place.
-  fluid::BandedCholesky pressure_matrix;  // symmetric positive definite (the gas solver's band Cholesky)
-  BandedMatrix temperature_matrix;  // not symmetric: LU
+  // Pressure and granular temperature: direct factorisations inside the band (fluid/linear/), assembled in place.
+  fluid::linear::BandedCholesky pressure_matrix;  // symmetric positive definite (the gas solver's band Cholesky)
+  fluid::linear::BandedLU temperature_matrix;  // not symmetric: LU
   std::vector<double> band_rhs, band_solution;
   // Solids fraction: BiCGSTAB on a sparse matrix whose pattern (every cell's diagonal and its
   // neighbours across interior faces) is built once; each assembly rewrites the values in place at
@@ -166,9 +165,8 @@ struct TwoFluidSolver::Impl {
   Eigen::SparseMatrix<double> amat;
   std::vector<Eigen::Index> diag_slot;
   std::array<std::vector<std::array<Eigen::Index, 4>>, 3> face_slot;  // (l,l), (r,r), (l,r), (r,l)
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> fraction_solver;
-  Eigen::BiCGSTAB<Eigen::SparseMatrix<double>, Eigen::DiagonalPreconditioner<double>> fraction_iterative;
-  bool fraction_pattern = false;
+  fluid::linear::SparseLu fraction_solver;
+  fluid::linear::BiCgStabJacobi fraction_iterative;
 
   Impl(const fluid::Grid& g, const TwoFluidSettings& settings) : grid(g), s(settings) {
     s.validate("two-fluid settings");
@@ -200,8 +198,8 @@ struct TwoFluidSolver::Impl {
     // the half-bandwidth: the largest index stride of an active axis
     std::size_t band = 1;
     for (int a : axes) band = std::max(band, a == 0 ? std::size_t{1} : a == 1 ? static_cast<std::size_t>(n[0]) : static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]));
-    pressure_matrix = fluid::BandedCholesky(ncell, band);
-    temperature_matrix = BandedMatrix(ncell, band);
+    pressure_matrix = fluid::linear::BandedCholesky(ncell, band);
+    temperature_matrix = fluid::linear::BandedLU(ncell, band);
     band_rhs.assign(ncell, 0.0);
     band_solution.assign(ncell, 0.0);
     inlet_factor.assign(static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]), 1.0);
@@ -725,7 +723,7 @@ struct TwoFluidSolver::Impl {
         rhs[pr] += flux_hat;
       });
     }
-    // symmetric positive definite: the blocked band Cholesky of the gas solver (fluid/banded_cholesky.hpp),
+    // symmetric positive definite: the blocked band Cholesky of the gas solver (fluid/linear/banded_cholesky.hpp),
     // about half the operations of the band LU (bench/results/tfm.md)
     if (!pressure_matrix.factorize()) throw StepFailure{"pressure equation (factorisation failed)", "the whole grid", 0.0};
     pressure_matrix.solve(rhs, st.pressure);
@@ -812,20 +810,15 @@ struct TwoFluidSolver::Impl {
     // direct LU only if it does not converge.
     Eigen::VectorXd guess(N);
     for (std::size_t i = 0; i < ncell; ++i) guess[static_cast<Eigen::Index>(i)] = previous[i];
-    fraction_iterative.setTolerance(1e-12);
-    fraction_iterative.setMaxIterations(200);
+    fraction_iterative.set_tolerance(1e-12);
+    fraction_iterative.set_max_iterations(200);
     fraction_iterative.compute(amat);
-    Eigen::VectorXd es = fraction_iterative.solveWithGuess(rhs, guess);
-    if (fraction_iterative.info() != Eigen::Success) {
-      if (!fraction_pattern) {
-        fraction_solver.analyzePattern(amat);
-        fraction_pattern = true;
-      }
-      fraction_solver.factorize(amat);
-      if (fraction_solver.info() != Eigen::Success)
-        throw StepFailure{"solids fraction equation (factorisation failed: " + fraction_solver.lastErrorMessage() + ")",
+    Eigen::VectorXd es;
+    if (!fraction_iterative.solve_with_guess(rhs, guess, es).success) {
+      if (!fraction_solver.factorize(amat))
+        throw StepFailure{"solids fraction equation (factorisation failed: " + fraction_solver.last_error() + ")",
                           "the whole grid", 0.0};
-      es = fraction_solver.solve(rhs);
+      fraction_solver.solve_only(rhs, es);
     }
     for (std::size_t i = 0; i < ncell; ++i) st.solids_fraction[i] = es[static_cast<Eigen::Index>(i)];
     redistributed = enforce_bounds(st.solids_fraction);

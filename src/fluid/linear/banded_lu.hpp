@@ -1,8 +1,9 @@
 #pragma once
 // Direct solver for the banded, non-symmetric matrix of the two-fluid solver's granular
-// temperature (the symmetric positive definite pressure matrix uses fluid::BandedCholesky). On the
+// temperature (the symmetric positive definite pressure matrix uses banded_cholesky.hpp). On the
 // structured grid with cell index i + nx (j + ny k) every cell couples only to cells within nx ny
-// places of its own, so the matrix is banded with half-bandwidth b = nx ny (2D x-z: nx). Gaussian elimination inside the band costs about n b^2 operations without fill outside it
+// places of its own, so the matrix is banded with half-bandwidth b = nx ny (2D x-z: nx). Gaussian
+// elimination inside the band costs about n b^2 operations without fill outside it
 // (Golub & Van Loan, Matrix Computations, 4th ed., section 4.3), which for the paper's 20 x 120
 // grid is a fraction of a general sparse factorisation, is exact (to round-off) and depends on
 // nothing but the matrix (so a run resumed from a checkpoint repeats a straight run bit for bit).
@@ -10,7 +11,7 @@
 #include <span>
 #include <vector>
 
-namespace bedmix::tfm {
+namespace bedmix::fluid::linear {
 
 /// A square matrix with half-bandwidth `b` (entry (i, j) is zero for |i - j| > b), stored by rows:
 /// row i holds columns i - b .. i + u with u = b rounded up to a multiple of 8 (the slots beyond
@@ -18,10 +19,10 @@ namespace bedmix::tfm {
 /// loop. add() accumulates entries; factorize() then solve() solves A x = r by
 /// LU without pivoting, which is stable for the diagonally dominant matrices the solver assembles
 /// (GVL 4.3.5; the granular-temperature matrix is strictly diagonally dominant by rows).
-class BandedMatrix {
+class BandedLU {
  public:
-  BandedMatrix() = default;
-  BandedMatrix(std::size_t n, std::size_t half_bandwidth);
+  BandedLU() = default;
+  BandedLU(std::size_t n, std::size_t half_bandwidth);
 
   std::size_t size() const { return n_; }
   std::size_t half_bandwidth() const { return b_; }
@@ -48,4 +49,4 @@ class BandedMatrix {
   mutable std::vector<double> work_;   // solve()'s padded unknowns (solve is not reentrant)
 };
 
-}  // namespace bedmix::tfm
+}  // namespace bedmix::fluid::linear

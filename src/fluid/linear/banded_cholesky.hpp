@@ -13,7 +13,7 @@
 #include <span>
 #include <vector>
 
-namespace bedmix::fluid {
+namespace bedmix::fluid::linear {
 
 class BandedCholesky {
  public:
@@ -75,4 +75,4 @@ class BandedCholesky {
   bool factorized_ = false;
 };
 
-}  // namespace bedmix::fluid
+}  // namespace bedmix::fluid::linear

@@ -1,12 +1,12 @@
-#include "tfm/banded.hpp"
+#include "fluid/linear/banded_lu.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 
-namespace bedmix::tfm {
+namespace bedmix::fluid::linear {
 
-BandedMatrix::BandedMatrix(std::size_t n, std::size_t half_bandwidth)
+BandedLU::BandedLU(std::size_t n, std::size_t half_bandwidth)
     : n_(n),
       b_(std::min(half_bandwidth, n > 0 ? n - 1 : 0)),
       upper_((b_ + 7) / 8 * 8),
@@ -14,9 +14,9 @@ BandedMatrix::BandedMatrix(std::size_t n, std::size_t half_bandwidth)
       band_(n * w_, 0.0),
       inverse_pivot_(n, 0.0) {}
 
-void BandedMatrix::clear() { std::fill(band_.begin(), band_.end(), 0.0); }
+void BandedLU::clear() { std::fill(band_.begin(), band_.end(), 0.0); }
 
-bool BandedMatrix::factorize() {
+bool BandedLU::factorize() {
   // Row k is the pivot row; rows k+1 .. k+b lose their entries in column k. Row i's slot for
   // column j is i w + (j + b - i), so row k's columns k .. k+b and row i's same columns are both
   // contiguous. The update runs over columns k+1 .. k+upper: beyond k+b (or the last column) the
@@ -47,7 +47,7 @@ bool BandedMatrix::factorize() {
   return true;
 }
 
-void BandedMatrix::solve(std::span<const double> r, std::span<double> x) const {
+void BandedLU::solve(std::span<const double> r, std::span<double> x) const {
   const std::size_t n = n_, b = b_, w = w_, upper = upper_;
   const double* band = band_.data();
   if (b < latest) {  // too narrow for the split below: plain substitutions
@@ -117,4 +117,4 @@ void BandedMatrix::solve(std::span<const double> r, std::span<double> x) const {
   std::copy(v, v + n, x.begin());
 }
 
-}  // namespace bedmix::tfm
+}  // namespace bedmix::fluid::linear

@@ -1,10 +1,10 @@
-#include "fluid/banded_cholesky.hpp"
+#include "fluid/linear/banded_cholesky.hpp"
 
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 
-namespace bedmix::fluid {
+namespace bedmix::fluid::linear {
 namespace {
 constexpr std::size_t simd_width = 8;  // doubles per AVX-512 vector; a multiple of narrower ones
 std::size_t round_up(std::size_t v) { return (v + simd_width - 1) / simd_width * simd_width; }
@@ -197,4 +197,4 @@ void BandedCholesky::solve_single(std::span<const double> b, std::span<double> x
   std::copy(y, y + n_, x.begin());
 }
 
-}  // namespace bedmix::fluid
+}  // namespace bedmix::fluid::linear
