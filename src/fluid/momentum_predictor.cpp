@@ -3,34 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fluid/limiters.hpp"
+
 namespace bedmix::fluid::detail {
 namespace {
 
-// Face value of a TVD scheme between the upwind value `up` and the downwind value `down`, with
-// `far` one further upwind: up + psi(r) (down - up)/2, r = (up - far)/(down - up) (Sweby 1984),
-// psi of van Leer (1974) or Superbee (Roe 1985). For van Leer, psi(r) (down - up)/2 =
-// rise jump / (rise + jump) when rise = up - far and jump = down - up have the same sign, else 0
-// (one division instead of two). Written with selects only, so that it vectorises.
-template <ConvectionScheme S>
-[[gnu::always_inline]] inline double tvd_value(double far, double up, double down) {
-  if constexpr (S == ConvectionScheme::upwind) {
-    (void)far;
-    (void)down;
-    return up;
-  } else {
-    const double jump = down - up;
-    const double rise = up - far;
-    const bool resolved = std::abs(jump) > 1e-300;
-    if constexpr (S == ConvectionScheme::van_leer) {
-      const bool limited = resolved && rise * jump > 0.0;
-      const double denominator = limited ? rise + jump : 1.0;
-      return limited ? up + rise * jump / denominator : up;
-    } else {
-      const double r = rise / (resolved ? jump : 1.0);
-      const double psi = std::max(std::max(0.0, std::min(2.0 * r, 1.0)), std::min(r, 2.0));
-      return resolved ? up + 0.5 * psi * jump : up;
-    }
-  }
+// The gas scheme's limiter: its face values are fluid::tvd_face_value (fluid/limiters.hpp), the
+// form with selects only, so that the row loop vectorises.
+constexpr Limiter limiter_of(ConvectionScheme s) {
+  return s == ConvectionScheme::van_leer ? Limiter::van_leer : s == ConvectionScheme::superbee ? Limiter::superbee : Limiter::upwind;
 }
 
 // What the row loop reads, as plain pointers, strides and constants (copied into registers:
@@ -102,7 +83,7 @@ template <int A, int B, int Side, ConvectionScheme S>
     // the tangential neighbour is a boundary value (wall, inlet) on the wall row (-1: none); the
     // normal neighbour never is
     const bool boundary_value = A != B && coordinate == wall_row;
-    const double high_order = boundary_value ? 0.5 * (u_p + u_n) : tvd_value<S>(far, upwind, downwind);
+    const double high_order = boundary_value ? 0.5 * (u_p + u_n) : tvd_face_value<limiter_of(S)>(far, upwind, downwind);
     const bool corrected = mass_flux != 0.0 && (tvd || boundary_value);
     const double correction = mass_flux * (high_order - upwind);
     b -= corrected ? correction : 0.0;  // deferred correction

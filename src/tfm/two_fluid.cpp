@@ -50,22 +50,6 @@ struct StepFailure {
 
 }  // namespace
 
-double flux_limiter(FractionScheme scheme, double r) {
-  switch (scheme) {
-    case FractionScheme::upwind: return 0.0;
-    case FractionScheme::van_leer: return (r + std::abs(r)) / (1.0 + std::abs(r));
-    case FractionScheme::superbee: return std::max({0.0, std::min(2.0 * r, 1.0), std::min(r, 2.0)});
-    case FractionScheme::minmod: return std::max(0.0, std::min(r, 1.0));
-  }
-  return 0.0;
-}
-
-double limited_face_value(FractionScheme scheme, double far, double upwind, double downwind) {
-  const double local = downwind - upwind;
-  if (scheme == FractionScheme::upwind || std::abs(local) < 1.0e-14) return upwind;
-  return upwind + 0.5 * flux_limiter(scheme, (upwind - far) / local) * local;
-}
-
 double convection_correction(ConvectionScheme scheme, const std::array<double, 4>& q) {
   if (scheme == ConvectionScheme::upwind || !finite(q[1])) return 0.0;
   const double downwind_face = finite(q[3]) ? limited_face_value(scheme, q[1], q[2], q[3]) - q[2] : 0.0;

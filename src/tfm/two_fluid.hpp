@@ -45,6 +45,7 @@
 #include "core/named.hpp"
 #include "core/vec3.hpp"
 #include "fluid/grid.hpp"
+#include "fluid/limiters.hpp"
 #include "mixing/snapshot.hpp"
 #include "tfm/tracers.hpp"
 
@@ -90,9 +91,10 @@ inline constexpr std::array<Named<GranularTemperatureModel>, 2> granular_tempera
 /// Face value of the volume fractions in the convective fluxes of (1), (7): first-order upwind, or a
 /// TVD limiter (Sweby 1984 form: upwind + psi(r)/2 (downwind - upwind), r the ratio of the upwind
 /// to the local gradient) applied by deferred correction within the outer iterations.
-/// Limiters: van Leer (J. Comput. Phys. 14 (1974) 361) psi = (r + |r|)/(1 + |r|); Superbee (Roe 1986)
-/// psi = max(0, min(2r, 1), min(r, 2)); minmod psi = max(0, min(r, 1)).
-enum class FractionScheme { upwind, van_leer, superbee, minmod };
+/// Limiters (fluid/limiters.hpp, shared with the gas solver): van Leer (J. Comput. Phys. 14 (1974)
+/// 361) psi = (r + |r|)/(1 + |r|); Superbee (Roe 1986) psi = max(0, min(2r, 1), min(r, 2)); minmod
+/// psi = max(0, min(r, 1)).
+using FractionScheme = fluid::Limiter;
 inline constexpr std::array<Named<FractionScheme>, 4> fraction_schemes{{
     {"upwind", FractionScheme::upwind},
     {"van_leer", FractionScheme::van_leer},
@@ -100,10 +102,10 @@ inline constexpr std::array<Named<FractionScheme>, 4> fraction_schemes{{
     {"minmod", FractionScheme::minmod},
 }};
 /// psi(r) of the scheme (0 for upwind).
-double flux_limiter(FractionScheme scheme, double r);
+using fluid::flux_limiter;
 /// The face value between cells `upwind` and `downwind` given the cell `far` upwind of them:
 /// upwind + psi(r)/2 (downwind - upwind), r = (upwind - far)/(downwind - upwind).
-double limited_face_value(FractionScheme scheme, double far, double upwind, double downwind);
+using fluid::limited_face_value;
 
 /// A distributor that does not blow perfectly evenly (docs/tfm.md, "Distributor"). A porous plate's
 /// permeability varies from place to place and its supply fluctuates; in the CFD-DEM model the
