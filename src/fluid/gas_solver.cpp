@@ -550,7 +550,6 @@ GasSolver::Workspace::Correction GasSolver::Workspace::correct(const Grid& g, co
     }
   }
   fill_velocity_ghosts(g, bc, eps_new.view(), u);
-  fill_velocity_ghosts(g, bc, eps_new.view(), u);
   return {change, scale};
 }
 
