@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "core/strings.hpp"
+#include "fluid/bed_diagnostics.hpp"
 #include "io/results.hpp"
 
 namespace bedmix::cli {
@@ -224,15 +225,9 @@ SeriesMeans read_series_means(const fs::path& case_dir) {
   const auto mean = [&](const char* name) -> std::optional<double> {
     for (std::size_t c = 0; c < head.size(); ++c) {
       if (head[c] != name) continue;
-      double sum = 0.0;
-      std::size_t n = 0;
-      for (std::size_t k = rows.size() / 2; k < rows.size(); ++k)
-        if (std::isfinite(rows[k][c])) {
-          sum += rows[k][c];
-          ++n;
-        }
-      if (n == 0) return std::nullopt;
-      return sum / static_cast<double>(n);
+      std::vector<double> column;
+      for (const auto& row : rows) column.push_back(row[c]);
+      return fluid::second_half_mean(column);
     }
     return std::nullopt;
   };

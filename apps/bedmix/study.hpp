@@ -58,7 +58,8 @@ struct MixingTimeRow {
 std::vector<MixingTimeRow> read_mixing_times(const std::filesystem::path& file);
 
 /// Means over the second half of a case's time series (timeseries.csv of a TFM run, log.csv of a
-/// DEM/DPM run): whichever of the columns the file has.
+/// DEM/DPM run): whichever of the columns the file has, each fluid::second_half_mean of its column
+/// (fluid/bed_diagnostics.hpp).
 struct SeriesMeans {
   std::string file;  ///< the file read ("" if none)
   std::size_t rows = 0;

@@ -13,6 +13,7 @@
 #include "core/constants.hpp"
 #include "core/error.hpp"
 #include "dpm/coupled_solver.hpp"
+#include "fluid/bed_diagnostics.hpp"
 #include "fluid/field_output.hpp"
 #include "io/frame_reader.hpp"
 #include "io/results.hpp"
@@ -41,38 +42,20 @@ bool is_settling_checkpoint(std::istream& in) {
 constexpr const char* series_header =
     "time_s,gas_step,pressure_drop_Pa,bed_height_m,mean_particle_height_m,outer_iterations,exchange_mismatch_N\n";
 
-// Plane-averaged pressure of the bottom cells extrapolated to the distributor minus that of the top
-// cells, less the gas hydrostatic head between them, Pa.
+// The distributor pressure (fluid::distributor_pressure) minus the row mean of the top cells, less
+// the gas hydrostatic head between them, Pa.
 double bed_pressure_drop(const dpm::CoupledSolver& solver, double gas_density, double gravity) {
   const fluid::Grid& g = solver.grid();
   const int top = g.count(2) - 1;
-  double p0 = 0.0, p1 = 0.0, p_top = 0.0;
-  fluid::for_each_cell(g, [&](const fluid::Index3& c) {
-    const double p = solver.gas_state().pressure(c);
-    if (c[2] == 0) p0 += p;
-    if (c[2] == 1) p1 += p;
-    if (c[2] == top) p_top += p;
-  });
-  const double cells = static_cast<double>(g.count(0) * g.count(1));
-  p0 /= cells;
-  p1 /= cells;
-  p_top /= cells;
+  const auto pressure = [&](const fluid::Index3& c) { return solver.gas_state().pressure(c); };
+  const double p_top = fluid::row_means(g, pressure)[static_cast<std::size_t>(top)];
   const double height = g.cell_centre({0, 0, top}).z - g.origin.z;
-  return p0 - 0.5 * (p1 - p0) - p_top - gas_density * gravity * height;
+  return fluid::distributor_pressure(g, pressure) - p_top - gas_density * gravity * height;
 }
 
-// The bed height as the two-fluid runs define it (tfm::TwoFluidSolver::bed_height): the bottom of
-// the first cell layer whose plane-mean solids fraction 1 - eps_f is below 0.1, m above the distributor.
+// The bed height of the solids fraction 1 - eps_f (fluid::bed_height), m above the distributor.
 double bed_height(const dpm::CoupledSolver& solver) {
-  const fluid::Grid& g = solver.grid();
-  const double per_layer = static_cast<double>(g.count(0) * g.count(1));
-  std::vector<double> solids(static_cast<std::size_t>(g.count(2)), 0.0);
-  fluid::for_each_cell(g, [&](const fluid::Index3& c) {
-    solids[static_cast<std::size_t>(c[2])] += (1.0 - solver.porosity()(c)) / per_layer;
-  });
-  for (std::size_t k = 0; k < solids.size(); ++k)
-    if (solids[k] < 0.1) return static_cast<double>(k) * g.h(2);
-  return static_cast<double>(g.count(2)) * g.h(2);
+  return fluid::bed_height(solver.grid(), [&](const fluid::Index3& c) { return 1.0 - solver.porosity()(c); });
 }
 
 double mean_height(const dem::ParticleStore& p, double bottom) {
@@ -107,8 +90,9 @@ mixing::Snapshot analysis_frame(const mixing::Snapshot& s) {
   return a;
 }
 
-/// Column 3 (the pressure drop) of timeseries.csv averaged over the second half of its lines.
-double mean_pressure_drop(const fs::path& file) {
+/// The pressure drop column of timeseries.csv (the file, not the run's memory, so that a resumed
+/// run has the samples from before its checkpoint).
+std::vector<double> pressure_drop_series(const fs::path& file) {
   std::ifstream in(file);
   std::string line;
   std::getline(in, line);
@@ -119,10 +103,7 @@ double mean_pressure_drop(const fs::path& file) {
     for (int k = 0; k < 3 && std::getline(row, cell, ','); ++k)
       if (k == 2) values.push_back(std::stod(cell));
   }
-  const std::size_t half = values.size() / 2;
-  double sum = 0.0;
-  for (std::size_t k = half; k < values.size(); ++k) sum += values[k];
-  return values.size() > half ? sum / static_cast<double>(values.size() - half) : 0.0;
+  return values;
 }
 
 }  // namespace
@@ -347,7 +328,7 @@ DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
   if (stepping > 0.0)
     result.particle_steps_per_second =
         static_cast<double>(result.particles) * static_cast<double>((step - first_step) * substeps) / stepping;
-  result.mean_pressure_drop = mean_pressure_drop(series_file);
+  result.mean_pressure_drop = fluid::second_half_mean(pressure_drop_series(series_file)).value_or(0.0);
 
   const double simulated = static_cast<double>(step - first_step) * dt_gas;
   log << fmt::format("{} at t = {:.6g} s after {} gas steps ({} this call), {} frames\n",

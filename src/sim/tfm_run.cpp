@@ -9,6 +9,7 @@
 
 #include "core/constants.hpp"
 #include "core/error.hpp"
+#include "fluid/bed_diagnostics.hpp"
 #include "io/frame_reader.hpp"
 #include "io/lammps_dump.hpp"
 #include "io/vtk.hpp"
@@ -173,8 +174,7 @@ TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options)
 
   tfm::TfmObservers observers;
   observers.sample = [&](const tfm::TfmSample& s) {
-    // the mean solids fraction of the bed: its solids volume over the volume below the bed height
-    const double bed_fraction = s.bed_height > 0.0 ? s.solids_volume / (bed_area * s.bed_height) : 0.0;
+    const double bed_fraction = fluid::bed_solids_fraction(s.solids_volume, bed_area, s.bed_height);
     series << fmt::format("{:.10g},{:.10g},{:.6g},{:.10g},{},{:.6g},{:.6g}\n", s.time, s.pressure_drop, s.bed_height,
                           s.solids_volume, s.outer_iterations, s.time_step, bed_fraction)
            << std::flush;  // read while the run goes on (bedmix study's progress)
@@ -256,10 +256,9 @@ TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options)
   const double area = (domain.upper.x - domain.lower.x) * (domain.upper.y - domain.lower.y);
   summary.bed_weight_per_area = (tc.settings.solids.particle_density - tc.settings.gas_density) * -tc.settings.gravity.z *
                                 result.initial_solids_volume / area;
-  const std::size_t half = result.samples.size() / 2;
-  double sum = 0.0;
-  for (std::size_t k = half; k < result.samples.size(); ++k) sum += result.samples[k].pressure_drop;
-  if (result.samples.size() > half) summary.mean_pressure_drop = sum / static_cast<double>(result.samples.size() - half);
+  std::vector<double> pressure_drops;
+  for (const tfm::TfmSample& s : result.samples) pressure_drops.push_back(s.pressure_drop);
+  summary.mean_pressure_drop = fluid::second_half_mean(pressure_drops).value_or(0.0);
 
   // The mixing analysis of the tracers, written exactly as `bedmix mix` writes it; a stopped run
   // writes that of the snapshots it has (continuing it rewrites them), so that an interrupted run

@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "fluid/bed_diagnostics.hpp"
 #include "fluid/linear/banded_cholesky.hpp"
 #include "fluid/linear/banded_lu.hpp"
 #include "fluid/linear/sparse_solvers.hpp"
@@ -1241,30 +1242,13 @@ double TwoFluidSolver::solids_volume(const TwoFluidState& state) const {
 }
 
 double TwoFluidSolver::pressure_drop(const TwoFluidState& state) const {
-  const Impl& m = *impl_;
-  double sum = 0.0;
-  int count = 0;
-  for (int i = 0; i < m.n[0]; ++i)
-    for (int j = 0; j < m.n[1]; ++j) {
-      const double p0 = state.pressure[m.cell({i, j, 0})];
-      const double p1 = m.n[2] > 1 ? state.pressure[m.cell({i, j, 1})] : p0;
-      sum += 1.5 * p0 - 0.5 * p1;
-      ++count;
-    }
-  return sum / count;
+  // the outlet pressure is 0
+  return fluid::distributor_pressure(impl_->grid, [&](const Index3& c) { return state.pressure[impl_->cell(c)]; });
 }
 
 double TwoFluidSolver::bed_height(const TwoFluidState& state, double threshold) const {
-  const Impl& m = *impl_;
-  const double per_row = static_cast<double>(m.n[0] * m.n[1]);
-  for (int k = 0; k < m.n[2]; ++k) {
-    double mean = 0.0;
-    for (int i = 0; i < m.n[0]; ++i)
-      for (int j = 0; j < m.n[1]; ++j) mean += state.solids_fraction[m.cell({i, j, k})];
-    mean /= per_row;
-    if (mean < threshold) return k * m.h(2);
-  }
-  return m.n[2] * m.h(2);
+  return fluid::bed_height(
+      impl_->grid, [&](const Index3& c) { return state.solids_fraction[impl_->cell(c)]; }, threshold);
 }
 
 StaggeredVelocityView TwoFluidSolver::solids_view(const TwoFluidState& state) const {

@@ -44,6 +44,7 @@
 #include "core/constants.hpp"
 #include "core/named.hpp"
 #include "core/vec3.hpp"
+#include "fluid/bed_diagnostics.hpp"
 #include "fluid/grid.hpp"
 #include "fluid/limiters.hpp"
 #include "mixing/snapshot.hpp"
@@ -262,13 +263,13 @@ class TwoFluidSolver {
   // --- diagnostics ---
   /// Total solids volume sum eps_s V, m3.
   double solids_volume(const TwoFluidState& state) const;
-  /// Pressure drop over the domain, from the distributor plane to the outlet plane (Pa): the
-  /// cell-average pressure of the bottom row extrapolated to the bottom (using the local gradient),
-  /// minus the outlet pressure 0.
+  /// Pressure drop over the domain, from the distributor plane to the outlet plane (Pa):
+  /// fluid::distributor_pressure (the bottom row extrapolated to the bottom face with the local
+  /// gradient) minus the outlet pressure 0. The definitions: fluid/bed_diagnostics.hpp.
   double pressure_drop(const TwoFluidState& state) const;
-  /// Bed height: the bottom of the first cell row (going up) whose horizontally averaged eps_s is
-  /// below `threshold` (m above the bottom; a cell-size resolution).
-  double bed_height(const TwoFluidState& state, double threshold = 0.1) const;
+  /// Bed height, m above the bottom: fluid::bed_height of eps_s (the bottom of the first cell row,
+  /// going up, whose row-mean eps_s is below `threshold`; a cell-size resolution).
+  double bed_height(const TwoFluidState& state, double threshold = fluid::bed_surface_solids_fraction) const;
   /// A tracer view of the solids velocity and fraction (spans into `state`).
   StaggeredVelocityView solids_view(const TwoFluidState& state) const;
 
