@@ -69,28 +69,32 @@ class InterruptibleProgress final : public Progress {
   bool interrupted_ = false;
 };
 
-py::dict common(const sim::RunResult& r) {
+/// The fields every model's result has (sim::RunSummary).
+py::dict common(const sim::RunSummary& r) {
   py::dict d;
   d["completed"] = r.completed;
   d["time"] = r.time;
   d["steps"] = r.steps;
+  d["wall_seconds"] = r.wall_seconds;
+  d["warnings"] = r.warnings;
+  d["curves"] = curves_to_python(r.curves);
+  d["notes"] = r.notes;
+  return d;
+}
+
+/// common() and a particle run's numbers.
+py::dict particle_run(const sim::RunResult& r) {
+  py::dict d = common(r);
   d["frames"] = r.frames;
   d["particles"] = r.particles;
-  d["wall_seconds"] = r.wall_seconds;
   d["particle_steps_per_second"] = r.particle_steps_per_second;
-  d["warnings"] = r.warnings;
-  d["curves"] = py::list();
-  d["notes"] = py::list();
   return d;
 }
 
 py::dict to_python(const sim::CaseResult& result) {
   if (const auto* t = std::get_if<sim::TfmRunSummary>(&result)) {
-    py::dict d;
+    py::dict d = common(*t);
     d["model"] = "tfm";
-    d["completed"] = t->completed;
-    d["time"] = t->time;
-    d["steps"] = t->steps;
     d["retries"] = t->retries;
     d["snapshots"] = t->snapshots;
     d["tracers"] = t->tracers;
@@ -98,14 +102,10 @@ py::dict to_python(const sim::CaseResult& result) {
     d["mean_pressure_drop"] = t->mean_pressure_drop;
     d["bed_weight_per_area"] = t->bed_weight_per_area;
     d["solids_volume_change"] = t->solids_volume_change;
-    d["wall_seconds"] = t->wall_seconds;
-    d["curves"] = curves_to_python(t->curves);
-    d["notes"] = t->notes;
-    d["warnings"] = t->warnings;
     return d;
   }
   if (const auto* p = std::get_if<sim::DpmRunResult>(&result)) {
-    py::dict d = common(*p);
+    py::dict d = particle_run(*p);
     d["model"] = "dpm";
     d["settle_time"] = p->settle_time;
     d["mean_pressure_drop"] = p->mean_pressure_drop;
@@ -114,13 +114,11 @@ py::dict to_python(const sim::CaseResult& result) {
     d["mapping_seconds"] = p->mapping_seconds;
     d["gas_seconds"] = p->gas_seconds;
     d["output_seconds"] = p->output_seconds;
-    d["curves"] = curves_to_python(p->curves);
-    d["notes"] = p->notes;
     py::list warnings(d["warnings"]);
     for (const auto& w : p->plot_warnings) warnings.append(w);
     return d;
   }
-  py::dict d = common(std::get<sim::RunResult>(result));
+  py::dict d = particle_run(std::get<sim::RunResult>(result));
   d["model"] = "dem";
   return d;
 }

@@ -50,13 +50,21 @@ void print_mixing(const std::vector<io::FittedCurve>& curves, const char* of_wha
   fmt::print("(every curve's fit and the reason for each missing t95: mixing_times.csv and log.txt)\n");
 }
 
-void print_tfm_summary(const sim::TfmRunSummary& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
+void print_warnings(const sim::RunSummary& r) {
   for (const auto& w : r.warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
-  if (!r.completed) {
-    fmt::print(stderr, "bedmix: stopped at t = {:.6g} s with a checkpoint; continue with `bedmix run --resume {}`\n",
-               r.time, out_dir.string());
-    std::exit(130);
-  }
+}
+
+/// A run stopped before time.end (Ctrl-C, SIGTERM): how to continue it, and exit status 130.
+void exit_if_stopped(const sim::RunSummary& r, const std::filesystem::path& out_dir) {
+  if (r.completed) return;
+  fmt::print(stderr, "bedmix: stopped at t = {:.6g} s with a checkpoint; continue with `bedmix run --resume {}`\n", r.time,
+             out_dir.string());
+  std::exit(130);
+}
+
+void print_tfm_summary(const sim::TfmRunSummary& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
+  print_warnings(r);
+  exit_if_stopped(r, out_dir);
   fmt::print("bedmix run: two-fluid bed at {:.4g} bar, t = {:.6g} s after {} steps ({:.1f} s wall), {} tracers, {} snapshots "
              "in {}/\n", r.pressure / 1e5, r.time, r.steps, r.wall_seconds, r.tracers, r.snapshots, out_dir.string());
   fmt::print("  mean pressure drop (second half) {:.5g} Pa, bed weight per area {:.5g} Pa; solids volume change {:.2g}\n",
@@ -146,16 +154,12 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
   }
   const sim::RunResult& r = coupled ? std::get<sim::DpmRunResult>(result) : std::get<sim::RunResult>(result);
 
-  for (const auto& w : r.warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
+  print_warnings(r);
   fmt::print("bedmix run: {} particles, t = {:.6g} s after {} steps, {} frames in {}/ ({:.3g} particle-steps/s)\n",
              r.particles, r.time, r.steps, r.frames, out_dir.string(), r.particle_steps_per_second);
   if (coupled) print_dpm_summary(std::get<sim::DpmRunResult>(result), out_dir, quiet, options.pictures);
   else if (r.completed && options.pictures) fmt::print("pictures of the bed in {}/pictures/\n", out_dir.string());
-  if (!r.completed) {
-    fmt::print(stderr, "bedmix: stopped at t = {:.6g} s with a checkpoint; continue with `bedmix run --resume {}`\n",
-               r.time, out_dir.string());
-    std::exit(130);
-  }
+  exit_if_stopped(r, out_dir);
 }
 
 }  // namespace

@@ -12,7 +12,6 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -34,9 +33,7 @@
 #include "config/case_file.hpp"
 #include "core/error.hpp"
 #include "core/strings.hpp"
-#include "sim/dem_run.hpp"
-#include "sim/dpm_run.hpp"
-#include "sim/tfm_run.hpp"
+#include "sim/run_case.hpp"
 #include "study.hpp"
 #include "terminal_progress.hpp"
 
@@ -85,18 +82,10 @@ config::CaseFile load_combination(const fs::path& case_file, const std::vector<s
 /// Reads every key of the combination as `bedmix run` would (unknown keys rejected) and returns the
 /// model; an input Error names the combination.
 std::string check_combination(config::CaseFile& file, double& end_time) {
-  static constexpr std::array<std::string_view, 3> models{"dem", "dpm", "tfm"};
-  const std::string model = file.root().choice("model", "dem", models);
-  if (model == "tfm") {
-    sim::TfmRunOptions o;
-    o.check_only = true;
-    sim::run_tfm_case(file, o);
-  } else {
-    sim::RunOptions o;
-    o.check_only = true;
-    if (model == "dpm") sim::run_dpm_case(file, o);
-    else sim::run_dem_case(file, o);
-  }
+  const std::string model = sim::case_model(file);
+  sim::RunOptions o;
+  o.check_only = true;
+  sim::run_case(file, o);
   end_time = file.root().table("time").number("end", 1.0);
   return model;
 }

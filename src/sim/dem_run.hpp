@@ -17,6 +17,7 @@
 
 #include "config/case_file.hpp"
 #include "core/progress.hpp"
+#include "sim/run_result.hpp"
 
 namespace bedmix::sim {
 
@@ -37,15 +38,12 @@ struct RunOptions {
   long long stop_after_settling_steps = -1;
 };
 
-struct RunResult {
-  bool completed = false;  ///< reached time.end (false: stopped, checkpoint written)
-  double time = 0.0;
-  long long steps = 0;
+/// A DEM run's result (and the base of a CFD-DEM run's): RunSummary (sim/run_result.hpp) and its
+/// particle numbers.
+struct RunResult : RunSummary {
   std::size_t frames = 0;
   std::size_t particles = 0;
-  double wall_seconds = 0.0;
   double particle_steps_per_second = 0.0;
-  std::vector<std::string> warnings;
 };
 
 /// Runs a model = "dem" case to its end (or until asked to stop). Reads every key first and

@@ -16,7 +16,8 @@ namespace bedmix::sim {
 /// name is an input Error with the valid ones.
 std::string case_model(config::CaseFile& file);
 
-/// What a run returns: the result type of the model's run loop.
+/// What a run returns: the result type of the model's run loop, each a RunSummary
+/// (sim/run_result.hpp) with the model's own numbers.
 using CaseResult = std::variant<RunResult, DpmRunResult, TfmRunSummary>;
 
 /// Runs `file` with the loop its model names. `options` are those of a DEM or CFD-DEM run; a

@@ -246,7 +246,7 @@ TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options)
 
   summary.completed = result.completed;
   summary.time = result.final_state.time;
-  summary.steps = result.steps;
+  summary.steps = static_cast<long long>(result.steps);
   summary.retries = result.retries;
   summary.snapshots = frames;
   summary.wall_seconds = wall();

@@ -25,6 +25,7 @@
 #include "config/case_file.hpp"
 #include "core/progress.hpp"
 #include "io/results.hpp"
+#include "sim/run_result.hpp"
 
 namespace bedmix::sim {
 
@@ -42,10 +43,8 @@ struct TfmRunOptions {
   long long stop_after_steps = -1;
 };
 
-struct TfmRunSummary {
-  bool completed = true;           ///< reached time.end (false: stopped with a checkpoint)
-  double time = 0.0;               ///< simulated time reached, s
-  std::size_t steps = 0;
+/// A two-fluid run's result: RunSummary (sim/run_result.hpp) and the model's own numbers.
+struct TfmRunSummary : RunSummary {
   std::size_t retries = 0;
   std::size_t snapshots = 0;       ///< tracer snapshots (and field frames)
   std::size_t tracers = 0;
@@ -53,10 +52,6 @@ struct TfmRunSummary {
   double mean_pressure_drop = 0.0; ///< over the second half of the samples, Pa
   double bed_weight_per_area = 0.0;///< (rho_s - rho_g) g V_s / A, Pa (what a fluidized bed carries)
   double solids_volume_change = 0.0;  ///< (V_end - V_0) / V_0
-  double wall_seconds = 0.0;
-  std::vector<io::FittedCurve> curves;  ///< the mixing curves with their fits
-  std::vector<std::string> notes;
-  std::vector<std::string> warnings;    ///< gnuplot missing or failing (plots/ and pictures/)
 };
 
 /// Runs a model = "tfm" case to time.end and writes its results folder. Reads every key first
