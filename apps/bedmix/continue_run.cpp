@@ -2,13 +2,13 @@
 
 #include <fmt/format.h>
 
-#include <array>
 #include <cmath>
 #include <fstream>
 #include <string_view>
 
 #include "core/error.hpp"
 #include "sim/case_schema.hpp"
+#include "sim/run_case.hpp"
 
 namespace bedmix::cli {
 namespace fs = std::filesystem;
@@ -24,7 +24,7 @@ std::string key_of(std::string_view assignment) {
 }
 
 double end_of(config::CaseFile& file) {
-  // TFM cases default time.end to 1 s (src/tfm/tfm_case.cpp); DEM and CFD-DEM cases require it.
+  // TFM cases default time.end to 1 s (src/sim/tfm_case.cpp); DEM and CFD-DEM cases require it.
   return file.root().table("time").number("end", 1.0, config::Range::positive());
 }
 
@@ -44,9 +44,7 @@ double continue_to_later_end(config::CaseFile& file, const std::vector<std::stri
     throw Error(fmt::format("time.end = {:.6g} s is not after the end of the run in this folder ({:.6g} s)", new_end, old_end),
                 where, "a resumed run can only go on to a later time.end; for a shorter run start it afresh with --out");
 
-  static constexpr std::array<std::string_view, 3> models{"dem", "dpm", "tfm"};
-  const std::string model = file.root().choice("model", "dem", models);
-  if (model != "tfm") {
+  if (sim::case_model(file) != "tfm") {
     // DEM and CFD-DEM frames are on a grid of output.every from t = 0, with one more at time.end.
     const config::Table output = file.root().table("output");
     if (!output.has("every"))
