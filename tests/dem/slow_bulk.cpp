@@ -212,7 +212,7 @@ TEST(DemBulk, FrictionalSpheresCoolAtJenkinsZhangsEffectiveRestitution) {
     const double jz = closures::jenkins_zhang_effective_restitution(e, mu);
     std::printf("mu %.2f: K %.4g vs smooth %.4g 1/m, E_rot/E_tr %.3f, e_eff measured %.4f, Jenkins-Zhang %.4f\n",
                 mu, rough.rate, smooth.rate, rough.rotational, measured, jz);
-    // Measured 2026-12-22: 0.9040 / 0.8568 against 0.9027 / 0.8579 (docs/tfm.md section 9).
+    // Measured 2026-12-22: 0.9039 / 0.8592 against 0.9027 / 0.8579 (docs/tfm.md section 9).
     EXPECT_NEAR(measured, jz, 0.005) << "mu " << mu;
   }
 }
