@@ -21,22 +21,6 @@
 
 namespace bedmix::sim {
 
-struct RunOptions {
-  std::filesystem::path out_dir;
-  bool resume = false;  ///< continue from out_dir/checkpoint/state.bin
-  bool check_only = false;  ///< read and check every key, then return (nothing is written)
-  bool pictures = true;     ///< write out_dir/pictures/ at the end of a finished run (sim/run_output.hpp)
-  Progress* progress = nullptr;
-  /// Called with each warning about the case (old key names, overlapping particles) once it is read.
-  std::function<void(const std::string&)> warning;
-  /// Set (from a signal handler) to stop at the next step with a checkpoint.
-  const std::atomic<bool>* stop_requested = nullptr;
-  /// For tests: stop (with a checkpoint) after this many steps of this call; negative: never.
-  long long stop_after_steps = -1;
-  /// For tests: stop (with a checkpoint) after this many DEM steps of a CFD-DEM case's settling
-  /// stage; negative: never.
-  long long stop_after_settling_steps = -1;
-};
 
 /// A DEM run's result (and the base of a CFD-DEM run's): RunSummary (sim/run_result.hpp) and its
 /// particle numbers.

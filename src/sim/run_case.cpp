@@ -12,18 +12,7 @@ std::string case_model(config::CaseFile& file) {
 
 CaseResult run_case(config::CaseFile& file, const RunOptions& options) {
   const std::string model = case_model(file);
-  if (model == "tfm") {
-    TfmRunOptions tfm;
-    tfm.out_dir = options.out_dir;
-    tfm.progress = options.progress;
-    tfm.resume = options.resume;
-    tfm.check_only = options.check_only;
-    tfm.pictures = options.pictures;
-    tfm.stop_requested = options.stop_requested;
-    tfm.stop_after_steps = options.stop_after_steps;
-    tfm.warning = options.warning;
-    return run_tfm_case(file, tfm);
-  }
+  if (model == "tfm") return run_tfm_case(file, options);
   if (model == "dpm") return run_dpm_case(file, options);
   return run_dem_case(file, options);
 }

@@ -20,9 +20,7 @@ std::string case_model(config::CaseFile& file);
 /// (sim/run_result.hpp) with the model's own numbers.
 using CaseResult = std::variant<RunResult, DpmRunResult, TfmRunSummary>;
 
-/// Runs `file` with the loop its model names. `options` are those of a DEM or CFD-DEM run; a
-/// two-fluid run takes the ones it knows (out_dir, resume, check_only, pictures, progress,
-/// stop_requested, stop_after_steps, warning).
+/// Runs `file` with the loop its model names, with the same options for every model.
 CaseResult run_case(config::CaseFile& file, const RunOptions& options);
 
 }  // namespace bedmix::sim

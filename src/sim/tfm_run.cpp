@@ -100,7 +100,7 @@ void trim_series(const fs::path& file, std::size_t rows) {
 
 }  // namespace
 
-TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options) {
+TfmRunSummary run_tfm_case(config::CaseFile& file, const RunOptions& options) {
   config::Table root = file.root();
   const tfm::TfmCase tc = read_tfm_case(root);
   file.check_unused();

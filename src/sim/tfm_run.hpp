@@ -29,19 +29,6 @@
 
 namespace bedmix::sim {
 
-struct TfmRunOptions {
-  std::filesystem::path out_dir;
-  Progress* progress = nullptr;
-  /// Called with each warning about the case (old key names, overlapping particles) once it is read.
-  std::function<void(const std::string&)> warning;
-  bool resume = false;      ///< continue from out_dir/checkpoint/state.bin
-  bool check_only = false;  ///< read and check every key, then return (nothing is written)
-  bool pictures = true;     ///< write out_dir/pictures/ at the end of a finished run (sim/run_output.hpp)
-  /// Set (from a signal handler) to stop after the current step with a checkpoint.
-  const std::atomic<bool>* stop_requested = nullptr;
-  /// For tests: stop (with a checkpoint) after this many steps of this call; negative: never.
-  long long stop_after_steps = -1;
-};
 
 /// A two-fluid run's result: RunSummary (sim/run_result.hpp) and the model's own numbers.
 struct TfmRunSummary : RunSummary {
@@ -56,6 +43,6 @@ struct TfmRunSummary : RunSummary {
 
 /// Runs a model = "tfm" case to time.end and writes its results folder. Reads every key first
 /// and rejects unknown ones (input Error, before anything is written).
-TfmRunSummary run_tfm_case(config::CaseFile& file, const TfmRunOptions& options);
+TfmRunSummary run_tfm_case(config::CaseFile& file, const RunOptions& options);
 
 }  // namespace bedmix::sim
