@@ -100,6 +100,9 @@ tfm::TfmCase read_tfm_case(const config::Table& root) {
   s.max_outer_iterations = static_cast<int>(numerics.integer("max_outer_iterations", 30, Range::closed(1, 10000)));
   s.outer_tolerance = numerics.number("outer_tolerance", 1e-5, Range::open(0.0, 1.0));
   s.threads = static_cast<int>(numerics.integer("threads", 1, Range::closed(1, 1024)));
+  s.linear_solver = lookup(tfm::tfm_linear_solvers, numerics.string("linear_solver", "auto"),
+                           "pressure and granular temperature solver", numerics.where("linear_solver"));
+  s.linear_tolerance = numerics.number("linear_tolerance", 1e-10, Range::open(0.0, 1.0));
   s.fraction_scheme = lookup(tfm::fraction_schemes, numerics.string("fraction_scheme", "upwind"), "volume fraction scheme",
                              numerics.where("fraction_scheme"));
   s.convection_scheme = lookup(tfm::fraction_schemes, numerics.string("convection_scheme", "upwind"),

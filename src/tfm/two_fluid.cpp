@@ -116,6 +116,7 @@ void TwoFluidSettings::validate(std::string_view where) const {
   if (!(johnson_jackson.wall_restitution >= 0.0 && johnson_jackson.wall_restitution <= 1.0))
     fail("Johnson-Jackson wall restitution must be in [0, 1]", "walls.restitution");
   if (threads < 1) fail("threads must be >= 1", "numerics.threads");
+  if (!(linear_tolerance > 0.0 && linear_tolerance < 1.0)) fail("linear_tolerance must be in (0, 1)", "numerics.linear_tolerance");
   if (distributor_slip && *distributor_slip == WallSlip::johnson_jackson)
     fail("the distributor's solids condition must be no_slip or free_slip", "walls.distributor_slip");
   contract([&] { tfm::validate(distributor, at); });
@@ -150,10 +151,18 @@ struct TwoFluidSolver::Impl {
   // normal to a (b != a), of the iterate the closures, drag and momentum of this outer iteration use
   std::array<std::array<std::vector<double>, 3>, 3> transverse_gas, transverse_solids;
 
-  // Pressure and granular temperature: direct factorisations inside the band (fluid/linear/), assembled in place.
+  // Pressure and granular temperature (TfmLinearSolver): either direct factorisations inside the
+  // band (fluid/linear/), assembled in place, or sparse matrices of the fraction equation's pattern
+  // (below) with iterative solvers.
+  bool banded = true;
   fluid::linear::BandedCholesky pressure_matrix;  // symmetric positive definite (the gas solver's band Cholesky)
   fluid::linear::BandedLU temperature_matrix;  // not symmetric: LU
   std::vector<double> band_rhs, band_solution;
+  Eigen::SparseMatrix<double> pressure_sparse, temperature_sparse;
+  Eigen::VectorXd sparse_rhs, sparse_guess, sparse_solution;
+  fluid::linear::ConjugateGradientIchol pressure_iterative;
+  fluid::linear::BiCgStabJacobi temperature_iterative;
+  fluid::linear::SparseLu temperature_fallback;
   // Solids fraction: BiCGSTAB on a sparse matrix whose pattern (every cell's diagonal and its
   // neighbours across interior faces) is built once; each assembly rewrites the values in place at
   // the slots recorded here.
@@ -193,12 +202,29 @@ struct TwoFluidSolver::Impl {
     // the half-bandwidth: the largest index stride of an active axis
     std::size_t band = 1;
     for (int a : axes) band = std::max(band, a == 0 ? std::size_t{1} : a == 1 ? static_cast<std::size_t>(n[0]) : static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]));
-    pressure_matrix = fluid::linear::BandedCholesky(ncell, band);
-    temperature_matrix = fluid::linear::BandedLU(ncell, band);
+    banded = s.linear_solver == TfmLinearSolver::banded ||
+             (s.linear_solver == TfmLinearSolver::automatic && band <= max_band_for_direct);
     band_rhs.assign(ncell, 0.0);
     band_solution.assign(ncell, 0.0);
     inlet_factor.assign(static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]), 1.0);
     build_fraction_pattern();
+    if (banded) {
+      pressure_matrix = fluid::linear::BandedCholesky(ncell, band);
+      temperature_matrix = fluid::linear::BandedLU(ncell, band);
+    } else {
+      // the same 5- or 7-point pattern as the fraction equation: every cell and its neighbours
+      // across interior faces (the outlet and the walls add to the diagonal only)
+      pressure_sparse = amat;
+      temperature_sparse = amat;
+      const auto N = static_cast<Eigen::Index>(ncell);
+      sparse_rhs.setZero(N);
+      sparse_guess.setZero(N);
+      sparse_solution.setZero(N);
+      pressure_iterative.set_tolerance(s.linear_tolerance);
+      pressure_iterative.set_max_iterations(static_cast<int>(std::min<std::size_t>(ncell, 5000)));
+      temperature_iterative.set_tolerance(s.linear_tolerance);
+      temperature_iterative.set_max_iterations(500);
+    }
   }
 
   void build_fraction_pattern() {
@@ -678,9 +704,15 @@ struct TwoFluidSolver::Impl {
 
   // --- step 3: pressure from the divergence-free mixture volume flux ---
   void solve_pressure(TwoFluidState& st) {
-    pressure_matrix.clear();
-    std::vector<double>& rhs = band_rhs;
-    std::fill(rhs.begin(), rhs.end(), 0.0);
+    double* values = nullptr;
+    if (banded) {
+      pressure_matrix.clear();
+    } else {
+      values = pressure_sparse.valuePtr();
+      std::fill(values, values + pressure_sparse.nonZeros(), 0.0);
+    }
+    double* const rhs = banded ? band_rhs.data() : sparse_rhs.data();
+    std::fill(rhs, rhs + ncell, 0.0);
     // the face coefficients in parallel (each face its own), then added to the cells in order
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
@@ -706,22 +738,43 @@ struct TwoFluidSolver::Impl {
         const double flux_hat = face_flux[sa][fi], K = face_k[sa][fi];
         if (outlet_face(a, f)) {
           const std::size_t p = cell(l);
-          pressure_matrix.add_lower(p, p, K);
+          if (banded) pressure_matrix.add_lower(p, p, K);
+          else values[diag_slot[p]] += K;
           rhs[p] -= flux_hat;  // outward from l; p_out = 0
           return;
         }
         const std::size_t pl = cell(l), pr = cell(f);
-        pressure_matrix.add_lower(pl, pl, K);
-        pressure_matrix.add_lower(pr, pr, K);
-        pressure_matrix.add_lower(std::max(pl, pr), std::min(pl, pr), -K);
+        if (banded) {
+          pressure_matrix.add_lower(pl, pl, K);
+          pressure_matrix.add_lower(pr, pr, K);
+          pressure_matrix.add_lower(std::max(pl, pr), std::min(pl, pr), -K);
+        } else {
+          const auto& slot = face_slot[sa][fi];  // (l,l), (r,r), (l,r), (r,l)
+          values[slot[0]] += K;
+          values[slot[1]] += K;
+          values[slot[2]] -= K;
+          values[slot[3]] -= K;
+        }
         rhs[pl] -= flux_hat;
         rhs[pr] += flux_hat;
       });
     }
-    // symmetric positive definite: the blocked band Cholesky of the gas solver (fluid/linear/banded_cholesky.hpp),
-    // about half the operations of the band LU (bench/results/tfm.md)
-    if (!pressure_matrix.factorize()) throw StepFailure{"pressure equation (factorisation failed)", "the whole grid", 0.0};
-    pressure_matrix.solve(rhs, st.pressure);
+    if (banded) {
+      // symmetric positive definite: the blocked band Cholesky of the gas solver (fluid/linear/banded_cholesky.hpp),
+      // about half the operations of the band LU (bench/results/tfm.md)
+      if (!pressure_matrix.factorize()) throw StepFailure{"pressure equation (factorisation failed)", "the whole grid", 0.0};
+      pressure_matrix.solve(band_rhs, st.pressure);
+    } else {
+      // CG from the last pressure (of the previous step or outer iteration): a step changes it little
+      for (std::size_t i = 0; i < ncell; ++i) sparse_guess[static_cast<Eigen::Index>(i)] = st.pressure[i];
+      pressure_iterative.compute(pressure_sparse);
+      const auto report = pressure_iterative.solve_with_guess(sparse_rhs, sparse_guess, sparse_solution);
+      if (!report.success)
+        throw StepFailure{fmt::format("pressure equation (CG stopped after {} iterations at relative residual {:.3g})",
+                                      report.iterations, report.relative_residual),
+                          "the whole grid", report.relative_residual};
+      for (std::size_t i = 0; i < ncell; ++i) st.pressure[i] = sparse_solution[static_cast<Eigen::Index>(i)];
+    }
     // corrected velocities
     for (int a : axes) {
       const auto sa = static_cast<std::size_t>(a);
@@ -918,8 +971,14 @@ struct TwoFluidSolver::Impl {
       });
       return;
     }
-    temperature_matrix.clear();
-    std::vector<double>& rhs = band_rhs;
+    double* tvalues = nullptr;
+    if (banded) {
+      temperature_matrix.clear();
+    } else {
+      tvalues = temperature_sparse.valuePtr();
+      std::fill(tvalues, tvalues + temperature_sparse.nonZeros(), 0.0);
+    }
+    double* const rhs = banded ? band_rhs.data() : sparse_rhs.data();
     const double V = volume, rho_s = mat.particle_density;
     // the factors of the coefficients that are the same in every cell
     const double inertia = 1.5 * rho_s * V / step_dt;
@@ -989,7 +1048,9 @@ struct TwoFluidSolver::Impl {
           const double kap = 0.5 * (conductivity[p] + conductivity[nb]);
           const double cond = kap * conduction[sa];
           diag += conv + cond;
-          temperature_matrix.add(p, nb, -(conv + cond));
+          if (banded) temperature_matrix.add(p, nb, -(conv + cond));
+          else  // (row p, column nb): through the low face nb is its l, through the high face its r
+            tvalues[side == 0 ? face_slot[sa][low_face][3] : face_slot[sa][low_face + face_stride[sa][sa]][2]] -= conv + cond;
           if (s.convection_scheme != ConvectionScheme::upwind && conv > 0.0) {
             // TVD convection by deferred correction (from Theta at the start of the step), the
             // stencil along the flow through this side's face
@@ -1006,13 +1067,28 @@ struct TwoFluidSolver::Impl {
           }
         }
       }
-      temperature_matrix.add(p, p, diag);
+      if (banded) temperature_matrix.add(p, p, diag);
+      else tvalues[diag_slot[p]] += diag;
       rhs[p] = b;
     });
-    // strictly diagonally dominant by rows: LU inside the band without pivoting is exact and stable
-    if (!temperature_matrix.factorize())
-      throw StepFailure{"granular temperature equation (factorisation failed)", "the whole grid", 0.0};
-    temperature_matrix.solve(rhs, band_solution);
+    if (banded) {
+      // strictly diagonally dominant by rows: LU inside the band without pivoting is exact and stable
+      if (!temperature_matrix.factorize())
+        throw StepFailure{"granular temperature equation (factorisation failed)", "the whole grid", 0.0};
+      temperature_matrix.solve(band_rhs, band_solution);
+    } else {
+      // strictly diagonally dominant: BiCGSTAB with the diagonal from the last Theta; a sparse LU if
+      // it does not converge
+      for (std::size_t i = 0; i < ncell; ++i) sparse_guess[static_cast<Eigen::Index>(i)] = st.granular_temperature[i];
+      temperature_iterative.compute(temperature_sparse);
+      if (!temperature_iterative.solve_with_guess(sparse_rhs, sparse_guess, sparse_solution).success) {
+        if (!temperature_fallback.factorize(temperature_sparse))
+          throw StepFailure{"granular temperature equation (factorisation failed: " + temperature_fallback.last_error() + ")",
+                            "the whole grid", 0.0};
+        temperature_fallback.solve_only(sparse_rhs, sparse_solution);
+      }
+      for (std::size_t i = 0; i < ncell; ++i) band_solution[i] = sparse_solution[static_cast<Eigen::Index>(i)];
+    }
     for (std::size_t i = 0; i < ncell; ++i) {
       const double v = band_solution[i];
       st.granular_temperature[i] = finite(v) ? std::max(v, tmin) : v;
@@ -1239,6 +1315,10 @@ double TwoFluidSolver::solids_volume(const TwoFluidState& state) const {
   double sum = 0.0;
   for (double e : state.solids_fraction) sum += e;
   return sum * impl_->volume;
+}
+
+TfmLinearSolver TwoFluidSolver::linear_solver() const {
+  return impl_->banded ? TfmLinearSolver::banded : TfmLinearSolver::iterative;
 }
 
 double TwoFluidSolver::pressure_drop(const TwoFluidState& state) const {

@@ -142,6 +142,22 @@ using ConvectionScheme = FractionScheme;
 /// the TVD one |w| (q_e - q_w)/h.
 double convection_correction(ConvectionScheme scheme, const std::array<double, 4>& q);
 
+/// How the pressure equation (symmetric positive definite) and the granular-temperature equation
+/// (eq. 11, not symmetric) are solved each step. The band factorisations are exact and, on the
+/// paper's 2D grids (half-bandwidth n_x), the fastest; their work grows as cells x bandwidth^2 and
+/// their storage as cells x bandwidth, so a 3D grid (bandwidth n_x n_y) needs iterative solvers.
+enum class TfmLinearSolver { automatic, banded, iterative };
+inline constexpr std::array<Named<TfmLinearSolver>, 3> tfm_linear_solvers{{
+    {"auto", TfmLinearSolver::automatic},  // banded for a half-bandwidth <= max_band_for_direct, else iterative
+    {"banded", TfmLinearSolver::banded},   // band Cholesky (pressure) and band LU (Theta), fluid/linear/
+    // CG with an incomplete Cholesky factor (pressure) and BiCGSTAB with the diagonal preconditioner
+    // (Theta), both from the previous step's field, to linear_tolerance; a sparse LU if BiCGSTAB fails
+    {"iterative", TfmLinearSolver::iterative},
+}};
+/// `auto` keeps the band solvers up to this half-bandwidth (index stride of the outermost active
+/// axis): every 2D grid of the paper's kind (n_x <= 128) and small 3D ones.
+inline constexpr std::size_t max_band_for_direct = 128;
+
 struct TwoFluidSettings {
   // gas
   double gas_density = 1.19;     ///< rho_g, kg m-3
@@ -188,6 +204,10 @@ struct TwoFluidSettings {
   /// are busy with other work every loop waits for a descheduled thread (measured 8x slower at
   /// load 13 on 2 cores, bench/results/tfm.md). Use the number of idle cores otherwise.
   int threads = 1;
+  /// Solvers of the pressure and granular-temperature equations, and the relative residual
+  /// |A x - b| / |b| the iterative ones reach.
+  TfmLinearSolver linear_solver = TfmLinearSolver::automatic;
+  double linear_tolerance = 1.0e-10;
 
   /// Throws an internal Error (naming `where`) on a non-physical value: a contract, since the case
   /// reader (sim::read_tfm_case) refuses every such value at its key.
@@ -259,6 +279,9 @@ class TwoFluidSolver {
 
   const fluid::Grid& grid() const;
   const TwoFluidSettings& settings() const;
+  /// The solvers of the pressure and Theta equations in use: banded or iterative (`auto` resolved
+  /// by the grid's half-bandwidth).
+  TfmLinearSolver linear_solver() const;
 
   // --- diagnostics ---
   /// Total solids volume sum eps_s V, m3.
