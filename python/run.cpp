@@ -76,7 +76,9 @@ py::dict common(const sim::RunSummary& r) {
   d["time"] = r.time;
   d["steps"] = r.steps;
   d["wall_seconds"] = r.wall_seconds;
-  d["warnings"] = r.warnings;
+  std::vector<std::string> warnings = r.warnings;  // then gnuplot's (plots/, pictures/)
+  warnings.insert(warnings.end(), r.plot_warnings.begin(), r.plot_warnings.end());
+  d["warnings"] = warnings;
   d["curves"] = curves_to_python(r.curves);
   d["notes"] = r.notes;
   return d;
@@ -114,8 +116,6 @@ py::dict to_python(const sim::CaseResult& result) {
     d["mapping_seconds"] = p->mapping_seconds;
     d["gas_seconds"] = p->gas_seconds;
     d["output_seconds"] = p->output_seconds;
-    py::list warnings(d["warnings"]);
-    for (const auto& w : p->plot_warnings) warnings.append(w);
     return d;
   }
   py::dict d = particle_run(std::get<sim::RunResult>(result));

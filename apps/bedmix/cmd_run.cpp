@@ -53,6 +53,10 @@ void print_mixing(const std::vector<io::FittedCurve>& curves, const char* of_wha
 void print_warnings(const sim::RunSummary& r) {
   for (const auto& w : r.warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
 }
+/// gnuplot missing or failing (plots/, pictures/): after the run's summary.
+void print_plot_warnings(const sim::RunSummary& r) {
+  for (const auto& w : r.plot_warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
+}
 
 /// A run stopped before time.end (Ctrl-C, SIGTERM): how to continue it, and exit status 130.
 void exit_if_stopped(const sim::RunSummary& r, const std::filesystem::path& out_dir) {
@@ -64,6 +68,7 @@ void exit_if_stopped(const sim::RunSummary& r, const std::filesystem::path& out_
 
 void print_tfm_summary(const sim::TfmRunSummary& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
   print_warnings(r);
+  print_plot_warnings(r);
   exit_if_stopped(r, out_dir);
   fmt::print("bedmix run: two-fluid bed at {:.4g} bar, t = {:.6g} s after {} steps ({:.1f} s wall), {} tracers, {} snapshots "
              "in {}/\n", r.pressure / 1e5, r.time, r.steps, r.wall_seconds, r.tracers, r.snapshots, out_dir.string());
@@ -76,7 +81,7 @@ void print_tfm_summary(const sim::TfmRunSummary& r, const std::filesystem::path&
 }
 
 void print_dpm_summary(const sim::DpmRunResult& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
-  for (const auto& w : r.plot_warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
+  print_plot_warnings(r);
   fmt::print("  mean pressure drop (second half) {:.5g} Pa, bed weight per area {:.5g} Pa; wall time: DEM {:.1f} s, "
              "mapping {:.1f} s, gas {:.1f} s, output {:.1f} s\n", r.mean_pressure_drop, r.bed_weight_per_area,
              r.dem_seconds, r.mapping_seconds, r.gas_seconds, r.output_seconds);
@@ -158,7 +163,10 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
   fmt::print("bedmix run: {} particles, t = {:.6g} s after {} steps, {} frames in {}/ ({:.3g} particle-steps/s)\n",
              r.particles, r.time, r.steps, r.frames, out_dir.string(), r.particle_steps_per_second);
   if (coupled) print_dpm_summary(std::get<sim::DpmRunResult>(result), out_dir, quiet, options.pictures);
-  else if (r.completed && options.pictures) fmt::print("pictures of the bed in {}/pictures/\n", out_dir.string());
+  else {
+    print_plot_warnings(r);
+    if (r.completed && options.pictures) fmt::print("pictures of the bed in {}/pictures/\n", out_dir.string());
+  }
   exit_if_stopped(r, out_dir);
 }
 

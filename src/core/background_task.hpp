@@ -10,7 +10,25 @@
 #include <thread>
 #include <utility>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace bedmix {
+
+/// `work` wrapped to run the OpenMP loops inside it (a tracer advance, a mixing analysis) on the
+/// thread that runs it alone: a team of its own would spin on the core the solver's thread needs.
+/// (bench/results/tfm.md has the paper bed's wall times both ways.) Header-only, so that `_OPENMP`
+/// is that of the component that includes it.
+template <class Work>
+std::function<void()> on_this_thread_only(Work work) {
+  return [work = std::move(work)]() mutable {
+#ifdef _OPENMP
+    omp_set_num_threads(1);  // this thread's own setting (an OpenMP ICV per thread)
+#endif
+    work();
+  };
+}
 
 class BackgroundTask {
  public:

@@ -15,12 +15,10 @@
 #include "dpm/coupled_solver.hpp"
 #include "fluid/bed_diagnostics.hpp"
 #include "fluid/field_output.hpp"
-#include "io/frame_reader.hpp"
-#include "io/results.hpp"
 #include "io/vtk.hpp"
-#include "mixing/analysis.hpp"
 #include "sim/dem_case.hpp"
 #include "sim/dpm_case.hpp"
+#include "sim/run_loop.hpp"
 #include "sim/run_output.hpp"
 
 namespace bedmix::sim {
@@ -77,19 +75,6 @@ void write_gas_fields(const fs::path& file, const dpm::CoupledSolver& solver) {
   io::write_vtr_cells(out, a.x_nodes, a.y_nodes, a.z_nodes, scalars, vectors);
 }
 
-/// The frame the mixing analysis takes: what a dump holds (so a resumed run, which reads the
-/// earlier frames back from their dumps, feeds the analysis exactly what a straight run did).
-mixing::Snapshot analysis_frame(const mixing::Snapshot& s) {
-  mixing::Snapshot a;
-  a.time = s.time;
-  a.box = s.box;
-  a.ids = s.ids;
-  a.positions = s.positions;
-  a.diameters = s.diameters;
-  a.types = s.types;
-  return a;
-}
-
 /// The pressure drop column of timeseries.csv (the file, not the run's memory, so that a resumed
 /// run has the samples from before its checkpoint).
 std::vector<double> pressure_drop_series(const fs::path& file) {
@@ -106,267 +91,233 @@ std::vector<double> pressure_drop_series(const fs::path& file) {
   return values;
 }
 
-}  // namespace
+/// CFD-DEM as the run loop (sim/run_loop.hpp) drives it, with the settling stage (DEM alone, the
+/// gas off) as its prelude. Its checkpoint: the frame count (u64), then dpm::CoupledSolver's state,
+/// or, while settling, 0, the settling magic and the DEM state.
+class DpmModel final : public ModelRun {
+ public:
+  explicit DpmModel(config::CaseFile& file) : d_(read_dpm_case(file)), gas_(d_.gas.gas.properties()) {
+    const DemCase& c = d_.dem;
+    dt_gas_ = c.dt * d_.substeps;
+    g_ = norm(c.solver.gravity);
+    outputs_.name = "dpm";
+    outputs_.formats = c.output.formats;
+    outputs_.periodic = c.solver.domain.periodic;
+    if (has_format(c.output.formats, "vtk")) outputs_.fields_stem = "gas";
+    outputs_.series_file = "timeseries.csv";
+    outputs_.series_header = series_header;
+    outputs_.series_at_start = false;
+    outputs_.particles = c.particles.size();
+    outputs_.picture_title = fmt::format("{} (CFD-DEM)", file.source_name());
+    result_.particles = c.particles.size();
+  }
 
-DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
-  DpmCase d = read_dpm_case(file);
-  if (options.warning)
-    for (const auto& w : file.warnings()) options.warning(w);
-  if (options.check_only) return {};
-  DemCase& c = d.dem;
-  const GasCase& gas_case = d.gas;
-  const fluid::GasProperties gas = gas_case.gas.properties();
-  const fluid::Grid& grid = d.grid;
-  const dpm::CouplingSettings& cs = d.coupling;
-  const int substeps = d.substeps;
-  const double settle_time = d.settle_time;
-  const double inlet = d.inlet_velocity;
-  const Box box = c.solver.domain.box;
-  const fluid::Index3 n = gas_case.grid.cells;
-  const double g = norm(c.solver.gravity);
+  RunSummary& summary() override { return result_; }
+  DpmRunResult& result() { return result_; }
+  const ModelOutputs& outputs() const override { return outputs_; }
+  Schedule schedule() const override {
+    const DemCase& c = d_.dem;
+    return {dt_gas_, std::max<long long>(1, std::llround(c.end / dt_gas_)), c.end, c.output.every, c.output.log_every,
+            c.output.checkpoint_every};
+  }
 
-  DpmRunResult result;
-  result.particles = c.particles.size();
-  {
+  void build() override {
+    DemCase& c = d_.dem;
+    const Box box = c.solver.domain.box;
+    const fluid::Grid& grid = d_.grid;
     const double area = grid.dimension == 2 ? (box.upper.x - box.lower.x) * (box.upper.y - box.lower.y)
                                             : grid.h(0) * grid.count(0) * grid.h(1) * grid.count(1);
     double weight = 0.0;
     for (std::size_t k = 0; k < c.particles.size(); ++k) {
       const double volume = 4.0 / 3.0 * constants::pi * std::pow(c.particles.radius[k], 3);
-      weight += (c.particles.mass[k] - gas.density * volume) * g;
+      weight += (c.particles.mass[k] - gas_.density * volume) * g_;
     }
-    result.bed_weight_per_area = weight / area;
+    result_.bed_weight_per_area = weight / area;
+    dem_.emplace(c.solver, std::move(c.particles));
+    const dem::TimeStepHealth health = check_time_step(*dem_, c);
+    if (health.suspect)
+      result_.warnings.push_back(fmt::format("time.step = {:.4g} s is {:.3g} of the contact time t_c = {:.4g} s", c.dt,
+                                             health.ratio, health.contact_time));
   }
-  dem::Solver dem_solver(c.solver, std::move(c.particles));
-  const dem::TimeStepHealth health = check_time_step(dem_solver, c);
-  if (health.suspect)
-    result.warnings.push_back(fmt::format("time.step = {:.4g} s is {:.3g} of the contact time t_c = {:.4g} s", c.dt,
-                                          health.ratio, health.contact_time));
-
-  const fs::path out_dir = options.out_dir;
-  create_output_dirs(out_dir, {"dump", "vtk", "checkpoint"});
-  const auto start = Clock::now();
-  auto last_report = start;
-  const auto report_due = [&] {
-    if (!options.progress || Clock::now() - last_report < std::chrono::milliseconds(250)) return false;
-    last_report = Clock::now();
-    return true;
-  };
-  const auto stop_asked = [&] { return options.stop_requested && options.stop_requested->load(); };
 
   // The settling stage: DEM alone, the gas off. It writes checkpoints of its own (the DEM state
   // after a settling magic) at output.checkpoint_every of settling time and when asked to stop; a
   // resumed run that finds one settles on from it and then goes on as a fresh run would.
-  bool resume_coupled = options.resume;
-  if (options.resume) {
-    read_checkpoint(out_dir, [&](std::istream& in) { resume_coupled = !is_settling_checkpoint(in); });
-    if (!resume_coupled)
-      read_checkpoint(out_dir, [&](std::istream& in) {
-        in.ignore(sizeof settling_magic);
-        dem_solver.load_state(in);
-      });
-  } else {
-    open_output(out_dir / "case.toml") << file.to_toml();
-  }
-  std::string settle_log;
-  double settle_seconds = 0.0;
-  if (!resume_coupled && settle_time > 0.0) {
+  bool prelude(RunContext& context) override {
+    const RunOptions& options = context.options;
+    const DemCase& c = d_.dem;
+    const double settle_time = d_.settle_time;
+    if (!(settle_time > 0.0)) return true;
+    dem::Solver& dem = *dem_;
     const long long settle_steps = std::max<long long>(1, std::llround(settle_time / c.dt));
     const long long settle_checkpoint_steps = std::max<long long>(1, std::llround(c.output.checkpoint_every / c.dt));
-    const long long first = dem_solver.step_count();
+    const long long first = dem.step_count();
     const auto clock = Clock::now();
+    auto last_report = clock;
     for (long long k = first; k < settle_steps; ++k) {
-      dem_solver.step(c.dt);
-      const bool stop =
-          stop_asked() || (options.stop_after_settling_steps >= 0 && k + 1 - first >= options.stop_after_settling_steps);
+      dem.step(c.dt);
+      const bool stop = (options.stop_requested && options.stop_requested->load()) ||
+                        (options.stop_after_settling_steps >= 0 && k + 1 - first >= options.stop_after_settling_steps);
       if ((k + 1) % settle_checkpoint_steps == 0 || stop)
-        write_checkpoint(out_dir, 0, [&](std::ostream& out) {
+        context.write_checkpoint([&](std::ostream& out) {
+          write_frame_count(out, 0);
           out.write(settling_magic, sizeof settling_magic);
-          dem_solver.save_state(out);
+          dem.save_state(out);
         });
       if (stop && k + 1 < settle_steps) {
-        if (options.progress) options.progress->finish();
-        result.dem_seconds += seconds_since(clock);
-        result.time = dem_solver.time() - settle_time;  // before the gas is switched on
-        result.notes.push_back(fmt::format("stopped while the bed was settling, at {:.6g} s of {:.6g} s", dem_solver.time(),
-                                           settle_time));
-        result.wall_seconds = seconds_since(start);
-        return result;
+        result_.dem_seconds += seconds_since(clock);
+        result_.time = dem.time() - settle_time;  // before the gas is switched on
+        result_.notes.push_back(
+            fmt::format("stopped while the bed was settling, at {:.6g} s of {:.6g} s", dem.time(), settle_time));
+        return false;
       }
-      if (report_due())
-        options.progress->report(dem_solver.time(), settle_time,
-                                 fmt::format("settling: t = {:.4g} s of {:.4g} s, {} contacts", dem_solver.time(),
-                                             settle_time, dem_solver.contact_count()));
+      if (options.progress && Clock::now() - last_report > std::chrono::milliseconds(250)) {
+        last_report = Clock::now();
+        options.progress->report(dem.time(), settle_time,
+                                 fmt::format("settling: t = {:.4g} s of {:.4g} s, {} contacts", dem.time(), settle_time,
+                                             dem.contact_count()));
+      }
     }
-    settle_seconds = seconds_since(clock);
-    result.dem_seconds += settle_seconds;
-    result.settle_time = dem_solver.time();
+    settle_seconds_ = seconds_since(clock);
+    result_.dem_seconds += settle_seconds_;
+    result_.settle_time = dem.time();
     double v_max = 0.0;
-    for (const Vec3& v : dem_solver.particles().v) v_max = std::max(v_max, norm(v));
-    settle_log = fmt::format(
+    for (const Vec3& v : dem.particles().v) v_max = std::max(v_max, norm(v));
+    settle_log_ = fmt::format(
         "settled for {:.6g} s ({} DEM steps{}, {:.1f} s wall): kinetic energy {:.4g} J, fastest particle {:.4g} m/s, "
         "mean particle height {:.6g} m, {} contacts\n",
-        result.settle_time, settle_steps, first > 0 ? fmt::format(", resumed after {}", first) : std::string(),
-        settle_seconds, dem_solver.energies().kinetic(), v_max, mean_height(dem_solver.particles(), box.lower.z),
-        dem_solver.contact_count());
+        result_.settle_time, settle_steps, first > 0 ? fmt::format(", resumed after {}", first) : std::string(),
+        settle_seconds_, dem.energies().kinetic(), v_max, mean_height(dem.particles(), c.solver.domain.box.lower.z),
+        dem.contact_count());
+    return true;
+  }
+  void start_fresh() override { couple(); }
+  bool load_state(std::istream& in, const std::string& where, LoopCounters& counters) override {
+    bool coupled = true;
+    counters.frames = counters.particle_frames = read_frame_count(in, where, [&](std::istream& s) {
+      const auto at = s.tellg();
+      coupled = !is_settling_checkpoint(s);
+      if (!coupled) {
+        dem_->load_state(s);
+        return;
+      }
+      s.clear();
+      s.seekg(at);
+      couple();
+      solver_->load_state(s);
+      step_ = std::llround(solver_->time() / dt_gas_);
+    });
+    return coupled;
+  }
+  void save_state(std::ostream& out, const LoopCounters& counters) override {
+    write_frame_count(out, counters.frames);
+    solver_->save_state(out);
   }
 
-  dpm::CoupledSolver solver(grid, fluid::Boundaries::fluidized_bed(inlet), d.gas_solver, cs, std::move(dem_solver), substeps);
-
-  const double dt_gas = c.dt * substeps;
-  const auto steps_of = [&](double seconds) { return std::max<long long>(1, std::llround(seconds / dt_gas)); };
-  const long long total = std::max<long long>(1, std::llround(c.end / dt_gas));
-  const long long frame_steps = steps_of(c.output.every);
-  const long long log_steps = steps_of(c.output.log_every);
-  const long long checkpoint_steps = steps_of(c.output.checkpoint_every);
-  const ParticleFrame frame_how{c.output.formats, c.solver.domain.periodic, 0};
-  const bool vtk = has_format(frame_how, "vtk");
-  const bool dumps = has_format(frame_how, "lammps");
-
-  mixing::Analysis analysis{mixing::AnalysisOptions{}};
-  bool mixing_on = true;
-  std::uint64_t frames = 0;
-  std::vector<double> frame_times;
-  long long step = 0;
-  const fs::path series_file = out_dir / "timeseries.csv";
-  // A frame the mixing methods cannot use ends the analysis with a note, not the run.
-  const auto add_frame = [&](const mixing::Snapshot& s, std::uint64_t frame) {
-    try {
-      analysis.add(analysis_frame(s));
-    } catch (const Error& e) {
-      mixing_on = false;
-      result.notes.push_back(fmt::format("no in-line mixing analysis: particle frame {} (t = {:.6g} s): {}", frame,
-                                         s.time, e.what()));
-    }
-  };
-  if (resume_coupled) {
-    frames = read_checkpoint(out_dir, [&](std::istream& in) { solver.load_state(in); });
-    step = std::llround(solver.time() / dt_gas);
-    trim_log(series_file, step);
-    for (std::uint64_t f = 0; f < frames; ++f)
-      frame_times.push_back(static_cast<double>(std::min(total, static_cast<long long>(f) * frame_steps)) * dt_gas);
-    // The mixing analysis again from the frames written before the checkpoint.
-    if (dumps) {
-      std::vector<fs::path> files;
-      for (std::uint64_t f = 0; f < frames; ++f) files.push_back(out_dir / "dump" / frame_name("particles", f, "lammpstrj"));
-      io::FrameReader reader(files, io::ReaderOptions{});
-      mixing::Snapshot s;
-      for (std::uint64_t f = 0; mixing_on && reader.next(s); ++f) add_frame(s, f);
-    } else {
-      mixing_on = false;
-      result.notes.push_back("no mixing analysis after --resume: output.formats has no \"lammps\" dumps to rebuild it from");
-    }
-  } else {
-    open_output(series_file) << series_header;
+  void step() override {
+    report_ = solver_->step(dt_gas_);
+    ++step_;
+    result_.dem_seconds += report_.dem_seconds;
+    result_.mapping_seconds += report_.mapping_seconds;
+    result_.gas_seconds += report_.gas_seconds;
   }
-  auto series = open_output(series_file, std::ios::app);
-  auto log = open_output(out_dir / "log.txt", resume_coupled ? std::ios::app : std::ios::out);
-  if (resume_coupled)
-    log << fmt::format("resumed at t = {:.6g} s (gas step {}) from {}\n", solver.time(), step,
-                       (out_dir / "checkpoint" / "state.bin").string());
-  else
+  double time() const override { return solver_->time(); }
+  long long steps() const override { return step_; }
+  std::string status() const override {
+    return fmt::format("t = {:.4g} s, pressure drop {:.4g} Pa, bed {:.3g} m, {} contacts", solver_->time(),
+                       bed_pressure_drop(*solver_, gas_.density, g_), bed_height(*solver_), solver_->dem().contact_count());
+  }
+
+  std::optional<ParticleFrameData> particle_frame() override {
+    return particle_frame_data(solver_->dem().particles(), d_.dem.solver.domain.box, solver_->time(),
+                               solver_->dem().step_count());
+  }
+  void write_fields(const fs::path& file) override { write_gas_fields(file, *solver_); }
+  std::string series_row(double) override {
+    const dpm::CoupledStepReport& r = report_;
+    return fmt::format("{:.10g},{},{:.8g},{:.6g},{:.8g},{},{:.3e}\n", solver_->time(), step_,
+                       bed_pressure_drop(*solver_, gas_.density, g_), bed_height(*solver_),
+                       mean_height(solver_->dem().particles(), d_.dem.solver.domain.box.lower.z), r.gas.outer_iterations,
+                       norm(r.drag_on_particles - r.gas_drag_sink));
+  }
+
+  void log_start(std::ostream& log) override {
+    const DemCase& c = d_.dem;
+    const GasCase& gas_case = d_.gas;
+    const fluid::Grid& grid = d_.grid;
+    const dpm::CouplingSettings& cs = d_.coupling;
+    const fluid::Index3 n = gas_case.grid.cells;
     log << fmt::format("bedmix run: CFD-DEM, {} particles, {}D grid {} x {} x {} cells, p = {:.6g} Pa, rho_g = {:.5g} "
                        "kg/m3, u_0 = {:.6g} m/s, DEM dt = {:.3g} s x {} sub-steps, drag {}, porosity {}, to t = {:.6g} s\n",
-                       result.particles, grid.dimension, n[0], n[1], n[2], gas_case.gas.pressure, gas.density, inlet,
-                       c.dt, substeps, name_of(closures::drag_models, gas_case.drag.model),
+                       result_.particles, grid.dimension, n[0], n[1], n[2], gas_case.gas.pressure, gas_.density,
+                       d_.inlet_velocity, c.dt, d_.substeps, name_of(closures::drag_models, gas_case.drag.model),
                        cs.diffusion_length > 0.0 ? fmt::format("diffused over {:.3g} m", cs.diffusion_length)
                        : cs.coarsening > 1       ? fmt::format("two-grid, {} gas cells per coarse cell and axis", cs.coarsening)
                                                  : std::string("tent kernel"),
                        c.end)
-        << settle_log << std::flush;
-
-  const auto output_frame = [&] {
-    const auto clock = Clock::now();
-    ParticleFrame how = frame_how;
-    how.timestep = solver.dem().step_count();
-    const mixing::Snapshot s = particle_snapshot(solver.dem().particles(), box, solver.time());
-    write_particle_frame(out_dir, how, solver.dem().particles(), s, frames);
-    if (vtk) write_gas_fields(out_dir / "vtk" / frame_name("gas", frames, "vtr"), solver);
-    frame_times.push_back(static_cast<double>(step) * dt_gas);  // nominal, as rebuilt on resume
-    ++frames;
-    if (vtk) {
-      write_pvd_series(out_dir, "particles", "particles", "vtp", frame_times);
-      write_pvd_series(out_dir, "gas", "gas", "vtr", frame_times);
-    }
-    if (mixing_on) add_frame(s, frames - 1);
-    result.output_seconds += seconds_since(clock);
-  };
-  if (!resume_coupled) output_frame();
-
-  const long long first_step = step;
-  while (step < total) {
-    const dpm::CoupledStepReport r = solver.step(dt_gas);
-    ++step;
-    result.dem_seconds += r.dem_seconds;
-    result.mapping_seconds += r.mapping_seconds;
-    result.gas_seconds += r.gas_seconds;
-    if (step % log_steps == 0 || step == total)
-      series << fmt::format("{:.10g},{},{:.8g},{:.6g},{:.8g},{},{:.3e}\n", solver.time(), step,
-                            bed_pressure_drop(solver, gas.density, g), bed_height(solver),
-                            mean_height(solver.dem().particles(), box.lower.z), r.gas.outer_iterations,
-                            norm(r.drag_on_particles - r.gas_drag_sink))
-             << std::flush;
-    if (step % frame_steps == 0 || step == total) output_frame();
-    const bool stop = stop_asked() || (options.stop_after_steps >= 0 && step - first_step >= options.stop_after_steps);
-    if (step % checkpoint_steps == 0 || stop || step == total)  // the last one: to continue to a later end
-      write_checkpoint(out_dir, frames, [&](std::ostream& out) { solver.save_state(out); });
-    if (stop) break;
-    if (report_due())
-      options.progress->report(solver.time(), c.end,
-                               fmt::format("t = {:.4g} s, pressure drop {:.4g} Pa, bed {:.3g} m, {} contacts",
-                                           solver.time(), bed_pressure_drop(solver, gas.density, g),
-                                           bed_height(solver), solver.dem().contact_count()));
+        << settle_log_;
   }
-  if (options.progress) options.progress->finish();
-  series.flush();
-  result.completed = step >= total;
-  result.time = solver.time();
-  result.steps = step;
-  result.frames = frames;
-  result.wall_seconds = seconds_since(start);
-  const double stepping = result.mapping_seconds + result.gas_seconds + result.dem_seconds - settle_seconds;
-  if (stepping > 0.0)
-    result.particle_steps_per_second =
-        static_cast<double>(result.particles) * static_cast<double>((step - first_step) * substeps) / stepping;
-  result.mean_pressure_drop = fluid::second_half_mean(pressure_drop_series(series_file)).value_or(0.0);
-
-  const double simulated = static_cast<double>(step - first_step) * dt_gas;
-  log << fmt::format("{} at t = {:.6g} s after {} gas steps ({} this call), {} frames\n",
-                     result.completed ? "reached the end" : "stopped with a checkpoint", result.time, step,
-                     step - first_step, frames)
-      << fmt::format("mean pressure drop over the second half {:.6g} Pa; bed weight less buoyancy per area {:.6g} Pa "
-                     "({:+.2f}%)\n",
-                     result.mean_pressure_drop, result.bed_weight_per_area,
-                     100.0 * (result.mean_pressure_drop / result.bed_weight_per_area - 1.0))
-      << fmt::format("wall time {:.3f} s: DEM {:.3f} s, mapping {:.3f} s, gas {:.3f} s, output and mixing {:.3f} s",
-                     result.wall_seconds, result.dem_seconds, result.mapping_seconds, result.gas_seconds,
-                     result.output_seconds);
-  if (simulated > 0.0) log << fmt::format("; {:.4g} s of stepping per simulated second", stepping / simulated);
-  log << "\n";
-
-  // A stopped run writes the mixing analysis of the frames it has (continuing it rewrites them), so
-  // that an interrupted run loses nothing already computed.
-  if (mixing_on && frames > 0) {
-    if (!result.completed)
-      result.notes.push_back(fmt::format("the run stopped at t = {:.6g} s: the mixing results are those of its first {} frames; "
-                                         "continuing the run (--resume) rewrites them", result.time, frames));
-    InlineMixingResults mixed = write_inline_mixing(
-        out_dir, analysis,
-        {"dpm", file.source_name(), frames, result.particles, "particle frames", "time.end / output.every + 1"});
-    result.curves = std::move(mixed.curves);
-    result.plot_warnings = std::move(mixed.warnings);
-    result.notes.insert(result.notes.end(), mixed.notes.begin(), mixed.notes.end());
+  void log_resumed(std::ostream& log, const RunContext& context) override {
+    log << fmt::format("resumed at t = {:.6g} s (gas step {}) from {}\n", solver_->time(), step_,
+                       (context.out_dir / "checkpoint" / "state.bin").string());
   }
-  if (result.completed && options.pictures) {
+  void finish(const RunContext& context) override {
+    result_.frames = context.counters.frames;
+    result_.output_seconds = context.output_seconds;
+    const double stepping = result_.mapping_seconds + result_.gas_seconds + result_.dem_seconds - settle_seconds_;
+    if (stepping > 0.0)
+      result_.particle_steps_per_second = static_cast<double>(result_.particles) *
+                                          static_cast<double>((step_ - context.first_step) * d_.substeps) / stepping;
+    result_.mean_pressure_drop =
+        fluid::second_half_mean(pressure_drop_series(context.out_dir / outputs_.series_file)).value_or(0.0);
     // Pictures of the first, middle and last frame and an animation (a slice of 3 diameters about
     // the mid-plane in y of a 3D bed), coloured by starting half as the mixing analysis colours them.
-    const double slab = grid.dimension == 3 ? 3.0 * 2.0 * solver.dem().particles().radius.at(0) : 0.0;
-    for (auto& w : write_run_pictures(out_dir, fmt::format("{} (CFD-DEM)", file.source_name()), slab))
-      result.plot_warnings.push_back(std::move(w));
+    outputs_.picture_slab = d_.grid.dimension == 3 ? 3.0 * 2.0 * solver_->dem().particles().radius.at(0) : 0.0;
   }
-  for (const auto& note : result.notes) log << "note: " << note << "\n";
-  if (!result.curves.empty()) log << "\n" << io::mixing_summary_table(result.curves);
-  return result;
+  void log_end(std::ostream& log, const RunContext& context) override {
+    const long long this_call = step_ - context.first_step;
+    const double simulated = static_cast<double>(this_call) * dt_gas_;
+    const double stepping = result_.mapping_seconds + result_.gas_seconds + result_.dem_seconds - settle_seconds_;
+    log << fmt::format("{} at t = {:.6g} s after {} gas steps ({} this call), {} frames\n",
+                       result_.completed ? "reached the end" : "stopped with a checkpoint", result_.time, step_, this_call,
+                       result_.frames)
+        << fmt::format("mean pressure drop over the second half {:.6g} Pa; bed weight less buoyancy per area {:.6g} Pa "
+                       "({:+.2f}%)\n",
+                       result_.mean_pressure_drop, result_.bed_weight_per_area,
+                       100.0 * (result_.mean_pressure_drop / result_.bed_weight_per_area - 1.0))
+        << fmt::format("wall time {:.3f} s: DEM {:.3f} s, mapping {:.3f} s, gas {:.3f} s, output and mixing {:.3f} s",
+                       result_.wall_seconds, result_.dem_seconds, result_.mapping_seconds, result_.gas_seconds,
+                       result_.output_seconds);
+    if (simulated > 0.0) log << fmt::format("; {:.4g} s of stepping per simulated second", stepping / simulated);
+    log << "\n";
+  }
+
+ private:
+  /// The coupled solver around the (settled) DEM.
+  void couple() {
+    solver_.emplace(d_.grid, fluid::Boundaries::fluidized_bed(d_.inlet_velocity), d_.gas_solver, d_.coupling,
+                    std::move(*dem_), d_.substeps);
+  }
+
+  DpmCase d_;
+  fluid::GasProperties gas_;
+  double dt_gas_ = 0.0, g_ = 0.0;
+  ModelOutputs outputs_;
+  DpmRunResult result_;
+  std::optional<dem::Solver> dem_;  // before the gas is on
+  std::optional<dpm::CoupledSolver> solver_;
+  dpm::CoupledStepReport report_;  // of the last step
+  long long step_ = 0;             // gas steps
+  double settle_seconds_ = 0.0;
+  std::string settle_log_;
+};
+
+}  // namespace
+
+DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options) {
+  DpmModel model(file);
+  run_model(model, file, options);
+  return std::move(model.result());
 }
 
 }  // namespace bedmix::sim

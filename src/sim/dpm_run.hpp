@@ -41,9 +41,6 @@ struct DpmRunResult : RunResult {
   double mapping_seconds = 0.0;      ///< in the particle-grid kernels
   double gas_seconds = 0.0;          ///< in the gas solver
   double output_seconds = 0.0;       ///< frames, fields and the mixing analysis
-  /// gnuplot missing or failing (plots/ and pictures/), printed after the run's summary; the
-  /// Python dict appends them to "warnings"
-  std::vector<std::string> plot_warnings;
 };
 
 DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options);

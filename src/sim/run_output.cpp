@@ -55,12 +55,11 @@ void trim_log(const fs::path& file, long long last_step) {
   out << kept;
 }
 
-void write_checkpoint(const fs::path& out_dir, std::uint64_t frames, const std::function<void(std::ostream&)>& save) {
+void write_checkpoint(const fs::path& out_dir, const std::function<void(std::ostream&)>& save) {
   const fs::path dir = out_dir / "checkpoint";
   const fs::path tmp = dir / "state.bin.tmp";
   {
     auto out = open_output(tmp);
-    out.write(reinterpret_cast<const char*>(&frames), sizeof frames);
     save(out);
     out.flush();
     if (!out) throw Error("could not write the checkpoint", tmp.string(), "check the disk space", ErrorKind::runtime);
@@ -68,17 +67,25 @@ void write_checkpoint(const fs::path& out_dir, std::uint64_t frames, const std::
   fs::rename(tmp, dir / "state.bin");
 }
 
-std::uint64_t read_checkpoint(const fs::path& out_dir, const std::function<void(std::istream&)>& load) {
+void read_checkpoint(const fs::path& out_dir, const std::function<void(std::istream&, const std::string&)>& load) {
   const fs::path state = out_dir / "checkpoint" / "state.bin";
   std::ifstream in(state, std::ios::binary);
   if (!in) throw Error("no checkpoint to resume from", state.string(), "give the folder of a run that was stopped");
+  load(in, state.string());
+}
+
+void write_frame_count(std::ostream& out, std::uint64_t frames) {
+  out.write(reinterpret_cast<const char*>(&frames), sizeof frames);
+}
+
+std::uint64_t read_frame_count(std::istream& in, const std::string& where, const std::function<void(std::istream&)>& load) {
   std::uint64_t frames = 0;
   in.read(reinterpret_cast<char*>(&frames), sizeof frames);
   try {
     if (!in) binary::damaged("checkpoint", "it ends inside the frame count");
     load(in);
   } catch (const Error& e) {
-    throw e.with_context(state.string());
+    throw e.with_context(where);
   }
   return frames;
 }
@@ -103,33 +110,44 @@ mixing::Snapshot particle_snapshot(const dem::ParticleStore& p, const Box& box, 
   return s;
 }
 
-bool has_format(const ParticleFrame& frame, std::string_view format) {
-  return std::find(frame.formats.begin(), frame.formats.end(), format) != frame.formats.end();
-}
-
-void write_particle_frame(const fs::path& out_dir, const ParticleFrame& how, const dem::ParticleStore& p,
-                          const mixing::Snapshot& s, std::size_t frame) {
-  // The snapshot is ordered by id; the per-particle arrays follow the same order.
+ParticleFrameData particle_frame_data(const dem::ParticleStore& p, const Box& box, double time, long long timestep) {
   std::vector<std::size_t> order(p.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
-  std::vector<Vec3> velocity, omega;
-  velocity.reserve(p.size());
-  for (std::size_t k : order) velocity.push_back(p.v[k]);
-  if (has_format(how, "lammps")) {
-    auto out = open_output(out_dir / "dump" / frame_name("particles", frame, "lammpstrj"));
-    io::write_lammps_frame(out, s, how.timestep, how.periodic, velocity);
+  ParticleFrameData d;
+  d.snapshot = particle_snapshot(p, box, time);
+  d.velocity.reserve(p.size());
+  d.angular_velocity.reserve(p.size());
+  for (std::size_t k : order) {
+    d.velocity.push_back(p.v[k]);
+    d.angular_velocity.push_back(p.omega[k]);
   }
-  if (has_format(how, "vtk")) {
+  d.timestep = timestep;
+  return d;
+}
+
+bool has_format(const std::vector<std::string>& formats, std::string_view format) {
+  return std::find(formats.begin(), formats.end(), format) != formats.end();
+}
+
+void write_particle_frame(const fs::path& out_dir, const ParticleFrame& how, const ParticleFrameData& d, std::size_t frame) {
+  const mixing::Snapshot& s = d.snapshot;
+  if (has_format(how.formats, "lammps")) {
+    auto out = open_output(out_dir / "dump" / frame_name(how.stem, frame, "lammpstrj"));
+    io::write_lammps_frame(out, s, d.timestep, how.periodic, d.velocity);
+  }
+  if (has_format(how.formats, "vtk")) {
     std::vector<double> radius, type_d;
-    for (std::size_t k : order) {
-      omega.push_back(p.omega[k]);
-      radius.push_back(p.radius[k]);
-      type_d.push_back(p.type[k]);
+    radius.reserve(s.size());
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      radius.push_back(0.5 * s.diameters[k]);  // the particles' radius exactly: the diameter is 2 r
+      type_d.push_back(s.types.empty() ? 0.0 : s.types[k]);
     }
-    auto out = open_output(out_dir / "vtk" / frame_name("particles", frame, "vtp"));
+    auto out = open_output(out_dir / "vtk" / frame_name(how.stem, frame, "vtp"));
     const std::array<io::VtkScalars, 2> scalars{{{"radius", radius}, {"type", type_d}}};
-    const std::array<io::VtkVectors, 2> vectors{{{"velocity", velocity}, {"angular_velocity", omega}}};
+    std::vector<io::VtkVectors> vectors;
+    if (!d.velocity.empty()) vectors.push_back({"velocity", d.velocity});
+    if (!d.angular_velocity.empty()) vectors.push_back({"angular_velocity", d.angular_velocity});
     const std::array<io::VtkIntegers, 1> integers{{{"id", s.ids}}};
     io::write_vtp_particles(out, s.positions, scalars, vectors, integers);
   }

@@ -1,5 +1,5 @@
 #pragma once
-// What the run loops of bedmix run (sim/dem_run, sim/dpm_run, sim/tfm_run) write alike: output
+// What the run loop of bedmix run (sim/run_loop) writes for every model: output
 // files and folders, particle frames (LAMMPS dumps, VTK .vtp with a .pvd series), the trimming of a
 // CSV log back to a checkpoint, and the in-line mixing analysis written as `bedmix mix` writes it.
 #include <array>
@@ -18,6 +18,7 @@
 #include "io/results.hpp"
 #include "mixing/analysis.hpp"
 #include "mixing/snapshot.hpp"
+#include "sim/run_loop.hpp"
 
 namespace bedmix::sim {
 
@@ -35,27 +36,36 @@ std::string frame_name(std::string_view stem, std::size_t frame, std::string_vie
 void trim_log(const std::filesystem::path& file, long long last_step);
 
 /// Writes out_dir/checkpoint/state.bin (through a temporary file, so an interrupted write leaves
-/// the previous checkpoint): the frame count, then what `save` writes.
-void write_checkpoint(const std::filesystem::path& out_dir, std::uint64_t frames,
-                      const std::function<void(std::ostream&)>& save);
-/// Reads out_dir/checkpoint/state.bin: returns the frame count after `load` has read the rest.
-/// Errors name the file.
-std::uint64_t read_checkpoint(const std::filesystem::path& out_dir, const std::function<void(std::istream&)>& load);
+/// the previous checkpoint) with what `save` writes.
+void write_checkpoint(const std::filesystem::path& out_dir, const std::function<void(std::ostream&)>& save);
+/// Opens out_dir/checkpoint/state.bin and hands it to `load` with its path (for errors); an input
+/// Error if there is none.
+void read_checkpoint(const std::filesystem::path& out_dir, const std::function<void(std::istream&, const std::string&)>& load);
+
+/// The layout of the DEM's and the CFD-DEM's checkpoints: the frame count (u64), then the model's
+/// state. read_frame_count returns the count after `load` has read the rest; its errors name `where`.
+void write_frame_count(std::ostream& out, std::uint64_t frames);
+std::uint64_t read_frame_count(std::istream& in, const std::string& where, const std::function<void(std::istream&)>& load);
 
 /// The particles as a mixing snapshot, ordered by id (the order of every frame a run writes).
 mixing::Snapshot particle_snapshot(const dem::ParticleStore& particles, const Box& box, double time);
 
-struct ParticleFrame {
-  std::vector<std::string> formats;       ///< "lammps" (dump/particles_NNNNNN.lammpstrj), "vtk" (vtk/particles_NNNNNN.vtp)
-  std::array<bool, 3> periodic{false, false, false};
-  long long timestep = 0;                 ///< ITEM: TIMESTEP of the dump
-};
-bool has_format(const ParticleFrame& frame, std::string_view format);
+/// The particles as a frame: particle_snapshot and their velocities in its order.
+ParticleFrameData particle_frame_data(const dem::ParticleStore& particles, const Box& box, double time, long long timestep);
 
-/// Writes frame number `frame` of `particles` (as `snapshot`, from particle_snapshot) in every
-/// format asked for, into out_dir/dump and out_dir/vtk.
-void write_particle_frame(const std::filesystem::path& out_dir, const ParticleFrame& how, const dem::ParticleStore& particles,
-                          const mixing::Snapshot& snapshot, std::size_t frame);
+/// How the particle frames of a run are written: its formats ("lammps": dump/STEM_NNNNNN.lammpstrj,
+/// "vtk": vtk/STEM_NNNNNN.vtp) and the dumps' periodic axes.
+struct ParticleFrame {
+  std::vector<std::string> formats;
+  std::array<bool, 3> periodic{false, false, false};
+  std::string stem = "particles";
+};
+bool has_format(const std::vector<std::string>& formats, std::string_view format);
+
+/// Writes frame number `frame` in every format asked for, into out_dir/dump and out_dir/vtk. An
+/// output format of runs is one more branch here (and its name in the formats output.formats takes).
+void write_particle_frame(const std::filesystem::path& out_dir, const ParticleFrame& how, const ParticleFrameData& data,
+                          std::size_t frame);
 
 /// out_dir/NAME.pvd listing vtk/STEM_NNNNNN.EXT for frames 0, 1, ... at `times`.
 void write_pvd_series(const std::filesystem::path& out_dir, std::string_view name, std::string_view stem,

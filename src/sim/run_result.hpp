@@ -38,9 +38,8 @@ struct RunSummary {
   double time = 0.0;       ///< simulated time reached, s
   long long steps = 0;     ///< time steps taken (DEM steps; two-fluid steps)
   double wall_seconds = 0.0;
-  /// about the run and its outputs: the time step; gnuplot missing or failing (a CFD-DEM run keeps
-  /// its plots' in DpmRunResult::plot_warnings)
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings;       ///< about the run (its time step, ...)
+  std::vector<std::string> plot_warnings;  ///< gnuplot missing or failing (plots/ and pictures/)
   std::vector<std::string> notes;       ///< what the run did not do and why (a mixing analysis left out, ...)
   std::vector<io::FittedCurve> curves;  ///< the in-line mixing curves with their fits (none for a plain DEM run)
 };

@@ -1,7 +1,7 @@
 #pragma once
-// The run of a two-fluid-model case (model = "tfm") with its results folder: the library run
-// tfm::run_tfm with observers that write every output as it happens and analyse the tracers'
-// mixing in-line (mixing::Analysis, the paper's four methods, every axis of the data).
+// The run of a two-fluid-model case (model = "tfm") with its results folder: the two-fluid model
+// (tfm::TfmStepper) as an adapter of the one run loop (sim/run_loop.hpp), which writes every output
+// as it happens and analyses the tracers' mixing in-line (the paper's four methods, every axis).
 //
 // Output folder:
 //   case.toml            the case as run (file plus --set overrides)

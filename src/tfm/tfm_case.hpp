@@ -5,8 +5,10 @@
 // docs/case-files.md, "Two-fluid cases"); this component never reads a case file.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
+#include "core/background_task.hpp"
 #include "core/box.hpp"
 #include "mixing/snapshot.hpp"
 #include "tfm/tracers.hpp"
@@ -95,6 +97,49 @@ struct TfmRunResult {
   double final_solids_volume = 0.0;
   TwoFluidState final_state;
   TracerSet tracers;
+};
+
+/// The bed and its tracers one accepted step at a time: what run_tfm's loop (and sim's run loop,
+/// sim/tfm_run.cpp) steps, without their schedules of outputs. The tracers move every
+/// `steps_per_tracer_advance` solver steps with the solids velocity at both ends of that interval
+/// (second order, docs/tfm.md), on a worker thread with `background_tracers`.
+class TfmStepper {
+ public:
+  /// From the static bed with the tracers seeded in it, or from a checkpoint's loop state.
+  explicit TfmStepper(const TfmCase& tfm_case, const TfmLoopState* resume = nullptr);
+  TfmStepper(const TfmStepper&) = delete;
+  TfmStepper& operator=(const TfmStepper&) = delete;
+
+  /// One accepted solver step (the loop state's counters follow it).
+  TwoFluidStepReport step();
+  /// After step(): moves the tracers when `steps_per_tracer_advance` steps have passed since they
+  /// last moved, or now when `snapshot_due` (then on this thread, so that the snapshot sees them).
+  void advance_tracers(bool snapshot_due);
+  /// Waits for the tracer advance in flight.
+  void wait();
+  /// A sample of the bed now, appended to the loop state's samples (`r`: the step's report; null at t = 0).
+  TfmSample sample(const TwoFluidStepReport* r);
+  bool has_tracers() const { return !loop_.tracers.ids.empty(); }
+  /// Runs the tracers on a worker thread (background_tracers and tracers to move).
+  bool background() const { return worker_.has_value(); }
+  /// The tracers as a mixing snapshot (after wait() or a snapshot-due advance).
+  mixing::Snapshot tracer_snapshot() const;
+  /// The loop state as a checkpoint holds it (waits for the tracers; the solver's step control in it).
+  TfmLoopState& checkpoint_state();
+  /// The loop state (the caller may move out of it at the end, after wait()).
+  TfmLoopState& loop() { return loop_; }
+  const TfmLoopState& loop() const { return loop_; }
+  const TwoFluidSolver& solver() const { return solver_; }
+  const TwoFluidState& state() const { return loop_.state; }
+
+ private:
+  const TfmCase& case_;
+  TwoFluidSolver solver_;
+  TfmLoopState loop_;
+  // The tracer advance in flight on the worker reads these two states (the solids velocity at both
+  // ends of its interval); declared before the worker, which waits for it when destroyed.
+  TwoFluidState tracer_from_, tracer_to_;
+  std::optional<BackgroundTask> worker_;
 };
 
 /// Runs the case from the static bed to `end_time`: tracers seeded in the static bed, advanced
