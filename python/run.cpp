@@ -93,34 +93,40 @@ py::dict particle_run(const sim::RunResult& r) {
   return d;
 }
 
-py::dict to_python(const sim::CaseResult& result) {
-  if (const auto* t = std::get_if<sim::TfmRunSummary>(&result)) {
-    py::dict d = common(*t);
-    d["model"] = "tfm";
-    d["retries"] = t->retries;
-    d["snapshots"] = t->snapshots;
-    d["tracers"] = t->tracers;
-    d["pressure"] = t->pressure;
-    d["mean_pressure_drop"] = t->mean_pressure_drop;
-    d["bed_weight_per_area"] = t->bed_weight_per_area;
-    d["solids_volume_change"] = t->solids_volume_change;
-    return d;
-  }
-  if (const auto* p = std::get_if<sim::DpmRunResult>(&result)) {
-    py::dict d = particle_run(*p);
-    d["model"] = "dpm";
-    d["settle_time"] = p->settle_time;
-    d["mean_pressure_drop"] = p->mean_pressure_drop;
-    d["bed_weight_per_area"] = p->bed_weight_per_area;
-    d["dem_seconds"] = p->dem_seconds;
-    d["mapping_seconds"] = p->mapping_seconds;
-    d["gas_seconds"] = p->gas_seconds;
-    d["output_seconds"] = p->output_seconds;
-    return d;
-  }
-  py::dict d = particle_run(std::get<sim::RunResult>(result));
+py::dict to_python(const sim::TfmRunResult& t) {
+  py::dict d = common(t);
+  d["model"] = "tfm";
+  d["retries"] = t.retries;
+  d["snapshots"] = t.snapshots;
+  d["tracers"] = t.tracers;
+  d["pressure"] = t.pressure;
+  d["mean_pressure_drop"] = t.mean_pressure_drop;
+  d["bed_weight_per_area"] = t.bed_weight_per_area;
+  d["solids_volume_change"] = t.solids_volume_change;
+  return d;
+}
+
+py::dict to_python(const sim::DpmRunResult& p) {
+  py::dict d = particle_run(p);
+  d["model"] = "dpm";
+  d["settle_time"] = p.settle_time;
+  d["mean_pressure_drop"] = p.mean_pressure_drop;
+  d["bed_weight_per_area"] = p.bed_weight_per_area;
+  d["dem_seconds"] = p.dem_seconds;
+  d["mapping_seconds"] = p.mapping_seconds;
+  d["gas_seconds"] = p.gas_seconds;
+  d["output_seconds"] = p.output_seconds;
+  return d;
+}
+
+py::dict to_python(const sim::RunResult& r) {
+  py::dict d = particle_run(r);
   d["model"] = "dem";
   return d;
+}
+
+py::dict to_python(const sim::CaseResult& result) {
+  return std::visit([](const auto& r) { return to_python(r); }, result);
 }
 
 }  // namespace

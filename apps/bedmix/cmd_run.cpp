@@ -66,7 +66,7 @@ void exit_if_stopped(const sim::RunSummary& r, const std::filesystem::path& out_
   std::exit(130);
 }
 
-void print_tfm_summary(const sim::TfmRunSummary& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
+void print_tfm_summary(const sim::TfmRunResult& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
   print_warnings(r);
   print_plot_warnings(r);
   exit_if_stopped(r, out_dir);
@@ -90,6 +90,30 @@ void print_dpm_summary(const sim::DpmRunResult& r, const std::filesystem::path& 
   if (r.completed)
     fmt::print("results in {}/ ({}timeseries.csv, dump/, vtk/ + particles.pvd + gas.pvd, mixing.csv, mixing_times.csv, "
                "summary.json, plots/, log.txt)\n", out_dir.string(), pictures ? "pictures/, " : "");
+}
+
+/// The summary of a DEM run (and the particle lines of a CFD-DEM one).
+void print_particle_lines(const sim::RunResult& r, const std::filesystem::path& out_dir) {
+  print_warnings(r);
+  fmt::print("bedmix run: {} particles, t = {:.6g} s after {} steps, {} frames in {}/ ({:.3g} particle-steps/s)\n",
+             r.particles, r.time, r.steps, r.frames, out_dir.string(), r.particle_steps_per_second);
+}
+
+void print_summary(const sim::RunResult& r, const std::filesystem::path& out_dir, bool, bool pictures) {
+  print_particle_lines(r, out_dir);
+  print_plot_warnings(r);
+  if (r.completed && pictures) fmt::print("pictures of the bed in {}/pictures/\n", out_dir.string());
+  exit_if_stopped(r, out_dir);
+}
+
+void print_summary(const sim::DpmRunResult& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
+  print_particle_lines(r, out_dir);
+  print_dpm_summary(r, out_dir, quiet, pictures);
+  exit_if_stopped(r, out_dir);
+}
+
+void print_summary(const sim::TfmRunResult& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
+  print_tfm_summary(r, out_dir, quiet, pictures);
 }
 
 void run_case(const RunArgs& args, const GlobalOptions& global) {
@@ -138,7 +162,6 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
   }
 
   const std::string model = sim::case_model(file);
-  const bool coupled = model == "dpm";
   TerminalProgress progress(model, !quiet);
   sim::RunOptions options;
   options.out_dir = out_dir;
@@ -153,21 +176,7 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
   const sim::CaseResult result = sim::run_case(file, options);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  if (const auto* tfm = std::get_if<sim::TfmRunSummary>(&result)) {
-    print_tfm_summary(*tfm, out_dir, quiet, options.pictures);
-    return;
-  }
-  const sim::RunResult& r = coupled ? std::get<sim::DpmRunResult>(result) : std::get<sim::RunResult>(result);
-
-  print_warnings(r);
-  fmt::print("bedmix run: {} particles, t = {:.6g} s after {} steps, {} frames in {}/ ({:.3g} particle-steps/s)\n",
-             r.particles, r.time, r.steps, r.frames, out_dir.string(), r.particle_steps_per_second);
-  if (coupled) print_dpm_summary(std::get<sim::DpmRunResult>(result), out_dir, quiet, options.pictures);
-  else {
-    print_plot_warnings(r);
-    if (r.completed && options.pictures) fmt::print("pictures of the bed in {}/pictures/\n", out_dir.string());
-  }
-  exit_if_stopped(r, out_dir);
+  std::visit([&](const auto& r) { print_summary(r, out_dir, quiet, options.pictures); }, result);
 }
 
 }  // namespace

@@ -237,6 +237,7 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
     try {
       config::CaseFile file = load_combination(case_file, study.sets, study.vary, values);
       c.model = check_combination(file, end);
+      c.study_mixes_dumps = sim::case_model_entry(file).study_mixes_dumps;
       // A folder from an earlier study must hold this very case.
       const fs::path as_run = dir / c.name / "case.toml";
       if (fs::exists(as_run)) {
@@ -377,7 +378,7 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
       if (ok && r.phase == CaseRun::Phase::run) {
         r.last_fraction = 1.0;
         // runs without an in-line mixing analysis (dem; dpm before it had one) get `bedmix mix` on their dumps
-        const bool needs_mix = !fs::exists(r.dir / "mixing_times.csv") && r.c->model != "tfm";
+        const bool needs_mix = !fs::exists(r.dir / "mixing_times.csv") && r.c->study_mixes_dumps;
         if (needs_mix && !study_stop.load() && start_mix(r)) continue;
         if (needs_mix && !study_stop.load()) r.c->note = "no LAMMPS dumps: no mixing analysis";
         if (!study_stop.load()) finish(r);

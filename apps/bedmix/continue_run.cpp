@@ -44,8 +44,8 @@ double continue_to_later_end(config::CaseFile& file, const std::vector<std::stri
     throw Error(fmt::format("time.end = {:.6g} s is not after the end of the run in this folder ({:.6g} s)", new_end, old_end),
                 where, "a resumed run can only go on to a later time.end; for a shorter run start it afresh with --out");
 
-  if (sim::case_model(file) != "tfm") {
-    // DEM and CFD-DEM frames are on a grid of output.every from t = 0, with one more at time.end.
+  if (sim::case_model_entry(file).frames_on_grid) {
+    // Frames on a grid of output.every from t = 0 (a fixed step: DEM, CFD-DEM), with one more at time.end.
     const config::Table output = file.root().table("output");
     if (!output.has("every"))
       throw Error("this run's frame interval output.every defaults to time.end / 100, so a later time.end would change it",

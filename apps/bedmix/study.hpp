@@ -27,6 +27,7 @@ struct StudyCase {
   std::string name;                 ///< folder name under the study folder
   std::vector<std::string> values;  ///< one per varied key
   std::string model;                ///< "dem", "dpm" or "tfm"
+  bool study_mixes_dumps = false;   ///< sim::ModelEntry::study_mixes_dumps of the model
   std::string status = "pending";   ///< pending, running, done, interrupted, failed
   int exit_code = 0;                ///< of the last child that ended (failed / interrupted)
   std::string note;                 ///< why it failed, what was done

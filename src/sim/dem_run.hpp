@@ -1,7 +1,8 @@
 #pragma once
-// The time loop of a DEM case and its observers: particle frames (LAMMPS dumps, VTK with a .pvd
-// series), the log of energy, contacts and time-step health, the case as run, and checkpoints
-// (at intervals and when asked to stop) from which a run continues bit for bit.
+// A DEM case run by the one run loop (sim/run_loop.hpp; its adapter is in dem_run.cpp): particle
+// frames (LAMMPS dumps, VTK with a .pvd series), the log of energy, contacts and time-step health,
+// the case as run, and checkpoints (at intervals and when asked to stop) from which a run
+// continues bit for bit.
 //
 // Output folder:
 //   case.toml               the case as run (file plus --set overrides)

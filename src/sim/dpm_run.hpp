@@ -1,5 +1,6 @@
 #pragma once
-// The time loop of a CFD-DEM case (model = "dpm") and its results folder. The case is read by
+// A CFD-DEM case (model = "dpm") run by the one run loop (sim/run_loop.hpp; its adapter, with the
+// settling stage as its prelude, is in dpm_run.cpp) and its results folder. The case is read by
 // sim::read_dpm_case (sim/dpm_case.hpp; every key in docs/case-files.md, "CFD-DEM cases").
 // The bottom is a gas distributor (inlet of gas.superficial_velocity, or u_mf(Ergun, eps 0.4, the
 // first particle's diameter and density) + gas.excess_velocity), the top an outlet, sides no-slip.

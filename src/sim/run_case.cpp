@@ -1,20 +1,35 @@
 #include "sim/run_case.hpp"
 
+#include <algorithm>
 #include <array>
-#include <string_view>
 
 namespace bedmix::sim {
 
-std::string case_model(config::CaseFile& file) {
-  static constexpr std::array<std::string_view, 3> models{"dem", "dpm", "tfm"};
-  return file.root().choice("model", "dem", models);
+namespace {
+
+constexpr std::array<ModelEntry, 3> table{{
+    {"dem", [](config::CaseFile& f, const RunOptions& o) -> CaseResult { return run_dem_case(f, o); }, true, true},
+    {"dpm", [](config::CaseFile& f, const RunOptions& o) -> CaseResult { return run_dpm_case(f, o); }, true, true},
+    {"tfm", [](config::CaseFile& f, const RunOptions& o) -> CaseResult { return run_tfm_case(f, o); }, false, false},
+}};
+
+constexpr std::array<std::string_view, table.size()> names = [] {
+  std::array<std::string_view, table.size()> n{};
+  for (std::size_t k = 0; k < table.size(); ++k) n[k] = table[k].name;
+  return n;
+}();
+
+}  // namespace
+
+std::span<const ModelEntry> models() { return table; }
+
+const ModelEntry& case_model_entry(config::CaseFile& file) {
+  const std::string name = file.root().choice("model", table.front().name, names);
+  return *std::find_if(table.begin(), table.end(), [&](const ModelEntry& m) { return m.name == name; });
 }
 
-CaseResult run_case(config::CaseFile& file, const RunOptions& options) {
-  const std::string model = case_model(file);
-  if (model == "tfm") return run_tfm_case(file, options);
-  if (model == "dpm") return run_dpm_case(file, options);
-  return run_dem_case(file, options);
-}
+std::string case_model(config::CaseFile& file) { return std::string(case_model_entry(file).name); }
+
+CaseResult run_case(config::CaseFile& file, const RunOptions& options) { return case_model_entry(file).run(file, options); }
 
 }  // namespace bedmix::sim

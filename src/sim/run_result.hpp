@@ -1,8 +1,8 @@
 #pragma once
-// What every run loop returns (run_dem_case, run_dpm_case, run_tfm_case, and so sim::run_case): the
-// fields every model fills, with one meaning and one set of defaults, in RunSummary; each model's
-// own numbers in the type derived from it (RunResult, DpmRunResult, TfmRunSummary); and the
-// options every one of them takes.
+// What the run loop (sim/run_loop.hpp) returns for every model (run_dem_case, run_dpm_case,
+// run_tfm_case, and so sim::run_case): the fields every model fills, with one meaning and one set
+// of defaults, in RunSummary; each model's own numbers in the type derived from it (RunResult of a
+// DEM run, DpmRunResult, TfmRunResult): one family; and the options every run takes.
 #include <atomic>
 #include <filesystem>
 #include <functional>
@@ -14,7 +14,7 @@
 
 namespace bedmix::sim {
 
-/// How every run loop is run (one set for every model; a field a model has no use for is ignored:
+/// How a run is run (one set for every model; a field a model has no use for is ignored:
 /// stop_after_settling_steps by all but CFD-DEM).
 struct RunOptions {
   std::filesystem::path out_dir;

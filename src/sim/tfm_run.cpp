@@ -83,7 +83,7 @@ class TfmModel final : public ModelRun {
   }
 
   RunSummary& summary() override { return result_; }
-  TfmRunSummary& result() { return result_; }
+  TfmRunResult& result() { return result_; }
   const ModelOutputs& outputs() const override { return outputs_; }
   Schedule schedule() const override {
     Schedule s;
@@ -216,7 +216,7 @@ class TfmModel final : public ModelRun {
  private:
   tfm::TfmCase tc_;
   ModelOutputs outputs_;
-  TfmRunSummary result_;
+  TfmRunResult result_;
   double bed_area_ = 0.0;
   std::optional<tfm::TfmStepper> run_;
   std::optional<tfm::TwoFluidStepReport> report_;  // of the last step
@@ -227,7 +227,7 @@ class TfmModel final : public ModelRun {
 
 }  // namespace
 
-TfmRunSummary run_tfm_case(config::CaseFile& file, const RunOptions& options) {
+TfmRunResult run_tfm_case(config::CaseFile& file, const RunOptions& options) {
   TfmModel model(file);
   run_model(model, file, options);
   return std::move(model.result());

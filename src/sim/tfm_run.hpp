@@ -31,7 +31,7 @@ namespace bedmix::sim {
 
 
 /// A two-fluid run's result: RunSummary (sim/run_result.hpp) and the model's own numbers.
-struct TfmRunSummary : RunSummary {
+struct TfmRunResult : RunSummary {
   std::size_t retries = 0;
   std::size_t snapshots = 0;       ///< tracer snapshots (and field frames)
   std::size_t tracers = 0;
@@ -43,6 +43,6 @@ struct TfmRunSummary : RunSummary {
 
 /// Runs a model = "tfm" case to time.end and writes its results folder. Reads every key first
 /// and rejects unknown ones (input Error, before anything is written).
-TfmRunSummary run_tfm_case(config::CaseFile& file, const RunOptions& options);
+TfmRunResult run_tfm_case(config::CaseFile& file, const RunOptions& options);
 
 }  // namespace bedmix::sim

@@ -1,0 +1,121 @@
+// The one run loop (sim/run_loop.hpp) through the table of models (sim::run_case): every model
+// stops on the stop flag with a checkpoint and, resumed, writes what a straight run writes, bit
+// for bit; the same after a stop in the middle of its run.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "cli/tiny_cases.hpp"
+#include "config/case_file.hpp"
+#include "sim/run_case.hpp"
+#include "support/temp_dir.hpp"
+
+namespace bedmix::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A CSV without its last column (the wall time of log.csv).
+std::string without_last_column(const std::string& text) {
+  std::istringstream in(text);
+  std::string rows;
+  for (std::string line; std::getline(in, line);) rows += line.substr(0, line.rfind(',')) + "\n";
+  return rows;
+}
+
+const RunSummary& summary_of(const CaseResult& r) {
+  return std::visit([](const auto& x) -> const RunSummary& { return x; }, r);
+}
+
+CaseResult run(const std::string& text, const fs::path& out, RunOptions options) {
+  auto file = config::CaseFile::from_string(text, "case.toml");
+  options.out_dir = out;
+  options.pictures = false;
+  return run_case(file, options);
+}
+
+/// Every file of `straight` (but log.txt, whose wall times differ, and checkpoint/) equals the
+/// one of the same name in `resumed`; log.csv but for its wall-time column, summary.json but for
+/// the name of the case file (the resumed run's is its folder's case.toml).
+void expect_same_outputs(const fs::path& straight, const fs::path& resumed) {
+  std::size_t compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(straight)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), straight);
+    if (rel == "log.txt" || *rel.begin() == "checkpoint") continue;
+    ASSERT_TRUE(fs::exists(resumed / rel)) << rel;
+    if (rel == "log.csv") {
+      EXPECT_EQ(without_last_column(slurp(e.path())), without_last_column(slurp(resumed / rel))) << rel;
+    } else if (rel == "summary.json") {
+      std::string resumed_text = slurp(resumed / rel);
+      const std::string path = (resumed / "case.toml").string();
+      for (auto at = resumed_text.find(path); at != std::string::npos; at = resumed_text.find(path))
+        resumed_text.replace(at, path.size(), "case.toml");
+      EXPECT_EQ(slurp(e.path()), resumed_text) << rel;
+    } else {
+      EXPECT_TRUE(slurp(e.path()) == slurp(resumed / rel)) << rel;
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 5u);
+}
+
+struct Model {
+  const char* name;
+  const char* text;
+};
+const Model tiny_models[] = {{"dem", test::tiny_dem_case}, {"tfm", test::tiny_tfm_case}, {"dpm", test::tiny_dpm_case}};
+
+/// Resumes the run stopped in `dir` to its end.
+CaseResult resume(const fs::path& dir) {
+  RunOptions options;
+  options.resume = true;
+  options.out_dir = dir;
+  options.pictures = false;
+  auto file = config::CaseFile::from_file(dir / "case.toml");
+  return run_case(file, options);
+}
+
+TEST(RunLoop, EveryModelStopsWithACheckpointAndResumesBitForBit) {
+  for (const Model& m : tiny_models) {
+    SCOPED_TRACE(m.name);
+    test::TempDir dir(std::string("run-loop-") + m.name);
+    const CaseResult straight = run(m.text, dir / "straight", {});
+    ASSERT_TRUE(summary_of(straight).completed);
+
+    // On the stop flag (SIGINT, SIGTERM), here set before the start: the run stops after its
+    // first step (the CFD-DEM's first settling step) with a checkpoint.
+    std::atomic<bool> stop{true};
+    RunOptions on_flag;
+    on_flag.stop_requested = &stop;
+    EXPECT_FALSE(summary_of(run(m.text, dir / "flag", on_flag)).completed);
+    ASSERT_TRUE(fs::exists(dir / "flag/checkpoint/state.bin"));
+    EXPECT_TRUE(summary_of(resume(dir / "flag")).completed);
+    expect_same_outputs(dir / "straight", dir / "flag");
+
+    // In the middle of the run, between frames.
+    RunOptions middle;
+    middle.stop_after_steps = summary_of(straight).steps / 2 + 1;
+    const CaseResult first = run(m.text, dir / "middle", middle);
+    EXPECT_FALSE(summary_of(first).completed);
+    EXPECT_EQ(summary_of(first).steps, middle.stop_after_steps);
+    const CaseResult second = resume(dir / "middle");
+    EXPECT_TRUE(summary_of(second).completed);
+    EXPECT_EQ(summary_of(second).steps, summary_of(straight).steps);
+    expect_same_outputs(dir / "straight", dir / "middle");
+  }
+}
+
+}  // namespace
+}  // namespace bedmix::sim
