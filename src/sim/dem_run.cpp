@@ -2,12 +2,8 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <fstream>
-#include <numeric>
-#include <sstream>
+#include <optional>
 
 #include "core/error.hpp"
 #include "dem/solver.hpp"

@@ -178,9 +178,10 @@ void run_model(ModelRun& model, config::CaseFile& file, const RunOptions& option
 
   // The frames: particles or tracers in every format (on the output thread when the model asks),
   // the model's fields, the .pvd series, the mixing analysis.
+  const ParticleFrame particle_how{how.formats, how.periodic, how.particle_stem};
+  // Last of what its work refers to, so that it is destroyed (waiting for that work) first.
   std::optional<BackgroundTask> frame_writer;
   if (how.frames_in_background) frame_writer.emplace();
-  const ParticleFrame particle_how{how.formats, how.periodic, how.particle_stem};
   const auto write_frame = [&] {
     const auto clock = Clock::now();
     if (std::optional<ParticleFrameData> particles = model.particle_frame()) {

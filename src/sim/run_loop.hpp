@@ -64,7 +64,8 @@ struct ParticleFrameData {
   long long timestep = 0;              ///< ITEM: TIMESTEP of the dump
 };
 
-/// What a model writes, fixed once its case is read (the loop does the writing).
+/// What a model writes, fixed once its case is read (the loop does the writing); the picture
+/// fields are read at the end, after ModelRun::finish, which may set them from the final state.
 struct ModelOutputs {
   std::string name;            ///< "dem", "dpm", "tfm" (summary.json's model)
   /// Formats of the particle frames: "lammps" (dump/STEM_NNNNNN.lammpstrj), "vtk"
@@ -116,7 +117,7 @@ class ModelRun {
   /// a resume from a checkpoint of that stage; false: it stopped (with its own checkpoint, written
   /// through RunContext::write_checkpoint), and the run ends there.
   virtual bool prelude(RunContext&) { return true; }
-  /// The model at t = 0 (not on resume).
+  /// The model at t = 0, after the prelude: a fresh run, or one resumed from the prelude's checkpoint.
   virtual void start_fresh() {}
   /// Reads what save_state wrote (`where`: the file, for errors) into the model and `counters`;
   /// false: the checkpoint is one of the prelude's (the run goes on as a fresh one after it).
