@@ -53,6 +53,10 @@ void print_mixing(const std::vector<io::FittedCurve>& curves, const char* of_wha
 void print_warnings(const sim::RunSummary& r) {
   for (const auto& w : r.warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
 }
+/// gnuplot missing or failing (plots/, pictures/): after the run's summary.
+void print_plot_warnings(const sim::RunSummary& r) {
+  for (const auto& w : r.plot_warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
+}
 
 /// A run stopped before time.end (Ctrl-C, SIGTERM): how to continue it, and exit status 130.
 void exit_if_stopped(const sim::RunSummary& r, const std::filesystem::path& out_dir) {
@@ -62,8 +66,9 @@ void exit_if_stopped(const sim::RunSummary& r, const std::filesystem::path& out_
   std::exit(130);
 }
 
-void print_tfm_summary(const sim::TfmRunSummary& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
+void print_tfm_summary(const sim::TfmRunResult& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
   print_warnings(r);
+  print_plot_warnings(r);
   exit_if_stopped(r, out_dir);
   fmt::print("bedmix run: two-fluid bed at {:.4g} bar, t = {:.6g} s after {} steps ({:.1f} s wall), {} tracers, {} snapshots "
              "in {}/\n", r.pressure / 1e5, r.time, r.steps, r.wall_seconds, r.tracers, r.snapshots, out_dir.string());
@@ -76,7 +81,7 @@ void print_tfm_summary(const sim::TfmRunSummary& r, const std::filesystem::path&
 }
 
 void print_dpm_summary(const sim::DpmRunResult& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
-  for (const auto& w : r.plot_warnings) fmt::print(stderr, "bedmix: warning: {}\n", w);
+  print_plot_warnings(r);
   fmt::print("  mean pressure drop (second half) {:.5g} Pa, bed weight per area {:.5g} Pa; wall time: DEM {:.1f} s, "
              "mapping {:.1f} s, gas {:.1f} s, output {:.1f} s\n", r.mean_pressure_drop, r.bed_weight_per_area,
              r.dem_seconds, r.mapping_seconds, r.gas_seconds, r.output_seconds);
@@ -85,6 +90,30 @@ void print_dpm_summary(const sim::DpmRunResult& r, const std::filesystem::path& 
   if (r.completed)
     fmt::print("results in {}/ ({}timeseries.csv, dump/, vtk/ + particles.pvd + gas.pvd, mixing.csv, mixing_times.csv, "
                "summary.json, plots/, log.txt)\n", out_dir.string(), pictures ? "pictures/, " : "");
+}
+
+/// The summary of a DEM run (and the particle lines of a CFD-DEM one).
+void print_particle_lines(const sim::RunResult& r, const std::filesystem::path& out_dir) {
+  print_warnings(r);
+  fmt::print("bedmix run: {} particles, t = {:.6g} s after {} steps, {} frames in {}/ ({:.3g} particle-steps/s)\n",
+             r.particles, r.time, r.steps, r.frames, out_dir.string(), r.particle_steps_per_second);
+}
+
+void print_summary(const sim::RunResult& r, const std::filesystem::path& out_dir, bool, bool pictures) {
+  print_particle_lines(r, out_dir);
+  print_plot_warnings(r);
+  if (r.completed && pictures) fmt::print("pictures of the bed in {}/pictures/\n", out_dir.string());
+  exit_if_stopped(r, out_dir);
+}
+
+void print_summary(const sim::DpmRunResult& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
+  print_particle_lines(r, out_dir);
+  print_dpm_summary(r, out_dir, quiet, pictures);
+  exit_if_stopped(r, out_dir);
+}
+
+void print_summary(const sim::TfmRunResult& r, const std::filesystem::path& out_dir, bool quiet, bool pictures) {
+  print_tfm_summary(r, out_dir, quiet, pictures);
 }
 
 void run_case(const RunArgs& args, const GlobalOptions& global) {
@@ -133,7 +162,6 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
   }
 
   const std::string model = sim::case_model(file);
-  const bool coupled = model == "dpm";
   TerminalProgress progress(model, !quiet);
   sim::RunOptions options;
   options.out_dir = out_dir;
@@ -148,18 +176,7 @@ void run_case(const RunArgs& args, const GlobalOptions& global) {
   const sim::CaseResult result = sim::run_case(file, options);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  if (const auto* tfm = std::get_if<sim::TfmRunSummary>(&result)) {
-    print_tfm_summary(*tfm, out_dir, quiet, options.pictures);
-    return;
-  }
-  const sim::RunResult& r = coupled ? std::get<sim::DpmRunResult>(result) : std::get<sim::RunResult>(result);
-
-  print_warnings(r);
-  fmt::print("bedmix run: {} particles, t = {:.6g} s after {} steps, {} frames in {}/ ({:.3g} particle-steps/s)\n",
-             r.particles, r.time, r.steps, r.frames, out_dir.string(), r.particle_steps_per_second);
-  if (coupled) print_dpm_summary(std::get<sim::DpmRunResult>(result), out_dir, quiet, options.pictures);
-  else if (r.completed && options.pictures) fmt::print("pictures of the bed in {}/pictures/\n", out_dir.string());
-  exit_if_stopped(r, out_dir);
+  std::visit([&](const auto& r) { print_summary(r, out_dir, quiet, options.pictures); }, result);
 }
 
 }  // namespace

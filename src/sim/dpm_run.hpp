@@ -1,5 +1,6 @@
 #pragma once
-// The time loop of a CFD-DEM case (model = "dpm") and its results folder. The case is read by
+// A CFD-DEM case (model = "dpm") run by the one run loop (sim/run_loop.hpp; its adapter, with the
+// settling stage as its prelude, is in dpm_run.cpp) and its results folder. The case is read by
 // sim::read_dpm_case (sim/dpm_case.hpp; every key in docs/case-files.md, "CFD-DEM cases").
 // The bottom is a gas distributor (inlet of gas.superficial_velocity, or u_mf(Ergun, eps 0.4, the
 // first particle's diameter and density) + gas.excess_velocity), the top an outlet, sides no-slip.
@@ -41,9 +42,6 @@ struct DpmRunResult : RunResult {
   double mapping_seconds = 0.0;      ///< in the particle-grid kernels
   double gas_seconds = 0.0;          ///< in the gas solver
   double output_seconds = 0.0;       ///< frames, fields and the mixing analysis
-  /// gnuplot missing or failing (plots/ and pictures/), printed after the run's summary; the
-  /// Python dict appends them to "warnings"
-  std::vector<std::string> plot_warnings;
 };
 
 DpmRunResult run_dpm_case(config::CaseFile& file, const RunOptions& options);

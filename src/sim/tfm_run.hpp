@@ -1,7 +1,7 @@
 #pragma once
-// The run of a two-fluid-model case (model = "tfm") with its results folder: the library run
-// tfm::run_tfm with observers that write every output as it happens and analyse the tracers'
-// mixing in-line (mixing::Analysis, the paper's four methods, every axis of the data).
+// The run of a two-fluid-model case (model = "tfm") with its results folder: the two-fluid model
+// (tfm::TfmStepper) as an adapter of the one run loop (sim/run_loop.hpp), which writes every output
+// as it happens and analyses the tracers' mixing in-line (the paper's four methods, every axis).
 //
 // Output folder:
 //   case.toml            the case as run (file plus --set overrides)
@@ -31,7 +31,7 @@ namespace bedmix::sim {
 
 
 /// A two-fluid run's result: RunSummary (sim/run_result.hpp) and the model's own numbers.
-struct TfmRunSummary : RunSummary {
+struct TfmRunResult : RunSummary {
   std::size_t retries = 0;
   std::size_t snapshots = 0;       ///< tracer snapshots (and field frames)
   std::size_t tracers = 0;
@@ -43,6 +43,6 @@ struct TfmRunSummary : RunSummary {
 
 /// Runs a model = "tfm" case to time.end and writes its results folder. Reads every key first
 /// and rejects unknown ones (input Error, before anything is written).
-TfmRunSummary run_tfm_case(config::CaseFile& file, const RunOptions& options);
+TfmRunResult run_tfm_case(config::CaseFile& file, const RunOptions& options);
 
 }  // namespace bedmix::sim
