@@ -47,7 +47,7 @@ DpmCase read_dpm_case(config::CaseFile& file) {
   const fluid::GasProperties gas = d.gas.gas.properties();
   const double particle_density =
       c.particles.mass[0] / (4.0 / 3.0 * constants::pi * std::pow(c.particles.radius[0], 3));
-  d.inlet_velocity = d.gas.gas.inlet_velocity({2.0 * c.particles.radius[0], particle_density, 0.4});
+  d.inlet_velocity = d.gas.gas.inlet_velocity({2.0 * c.particles.radius[0], particle_density, 0.4}, norm(c.solver.gravity));
   const Box box = c.solver.domain.box;
   const fluid::Index3 n = d.gas.grid.cells;
   d.grid = d.gas.grid.dimension == 2 ? fluid::Grid::planar(box, n[0], n[2]) : fluid::Grid::box(box, n[0], n[1], n[2]);

@@ -53,9 +53,9 @@ GasSpec read_gas(const config::Table& t) {
   return s;
 }
 
-double GasSpec::inlet_velocity(const fluid::PackedBed& bed) const {
+double GasSpec::inlet_velocity(const fluid::PackedBed& bed, double gravity) const {
   if (superficial_velocity) return *superficial_velocity;
-  if (excess_velocity) return fluid::ergun_minimum_fluidization_velocity(properties(), bed) + *excess_velocity;
+  if (excess_velocity) return fluid::ergun_minimum_fluidization_velocity(properties(), bed, gravity) + *excess_velocity;
   throw Error("the case gives no gas inflow", "[gas]",
               "set gas.superficial_velocity (m/s) or gas.excess_velocity (m/s above the Ergun u_mf)");
 }

@@ -36,9 +36,9 @@ struct GasSpec {
   fluid::GasProperties properties() const {
     return {fluid::ideal_gas_density(pressure, temperature, molar_mass), viscosity};
   }
-  /// The inflow: superficial_velocity, or u_mf(Ergun, `bed`) + excess_velocity. Throws an input
-  /// Error if the case gives neither.
-  double inlet_velocity(const fluid::PackedBed& bed) const;
+  /// The inflow: superficial_velocity, or u_mf(Ergun, `bed`, the case's gravity of magnitude
+  /// `gravity` in m/s2) + excess_velocity. Throws an input Error if the case gives neither.
+  double inlet_velocity(const fluid::PackedBed& bed, double gravity) const;
 };
 
 struct DragSpec {

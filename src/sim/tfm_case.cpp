@@ -85,7 +85,7 @@ tfm::TfmCase read_tfm_case(const config::Table& root) {
   c.pressure = gas_case.gas.pressure;
   s.drag = gas_case.drag.law();
   s.superficial_velocity = gas_case.gas.inlet_velocity(
-      fluid::PackedBed{s.solids.particle_diameter, s.solids.particle_density, 0.4});
+      fluid::PackedBed{s.solids.particle_diameter, s.solids.particle_density, 0.4}, norm(s.gravity));
 
   const config::Table time = root.table("time");
   c.end_time = time.number("end", 1.0, Range::positive());

@@ -29,7 +29,7 @@ model = "gidaspow_1994"
   EXPECT_NEAR(g.gas.properties().density, 76.1, 0.1);
   EXPECT_EQ(g.drag.model, closures::DragModel::gidaspow_1994);
   // u_mf(64 bar) = 0.057 m/s (PHYSICS.md) + 0.177
-  EXPECT_NEAR(g.gas.inlet_velocity({1e-3, 925.0, 0.4}), 0.234, 0.002);
+  EXPECT_NEAR(g.gas.inlet_velocity({1e-3, 925.0, 0.4}, constants::standard_gravity), 0.234, 0.002);
 }
 
 TEST(GasCase, DefaultsAnd3D) {
@@ -41,7 +41,7 @@ TEST(GasCase, DefaultsAnd3D) {
   EXPECT_TRUE(g.gas.sutherland);
   EXPECT_NEAR(g.gas.viscosity, 1.81e-5, 0.02e-5);
   EXPECT_EQ(g.drag.model, closures::DragModel::beetstra_2007);
-  EXPECT_DOUBLE_EQ(g.gas.inlet_velocity({1e-3, 925.0, 0.4}), 0.5);
+  EXPECT_DOUBLE_EQ(g.gas.inlet_velocity({1e-3, 925.0, 0.4}, constants::standard_gravity), 0.5);
 }
 
 TEST(GasCase, BadValuesSayWhereAndWhat) {
@@ -59,7 +59,7 @@ TEST(GasCase, BadValuesSayWhereAndWhat) {
   EXPECT_NE(read("[drag]\nmodel = \"beetstra\"\n").find("did you mean 'beetstra_2007'"), std::string::npos);
   auto c = config::CaseFile::from_string("[gas]\npressure = 1e5\n", "case.toml");
   const GasCase g = read_gas_case(c.root());
-  EXPECT_NE(message_of([&] { g.gas.inlet_velocity({1e-3, 925.0, 0.4}); }).find("no gas inflow"), std::string::npos);
+  EXPECT_NE(message_of([&] { g.gas.inlet_velocity({1e-3, 925.0, 0.4}, constants::standard_gravity); }).find("no gas inflow"), std::string::npos);
 }
 
 }  // namespace

@@ -47,6 +47,30 @@ TEST(TfmCase, FractionSchemeIsACaseKey) {
   EXPECT_EQ(read_tfm_case(file.root()).settings.fraction_scheme, FractionScheme::upwind);
 }
 
+// gas.excess_velocity is above the u_mf of the case's own gravity: on Mars (3.71 m/s2) Ergun's
+// u_mf is that of a bed weighing 3.71 / 9.80665 as much.
+TEST(TfmCase, ExcessVelocityIsAboveTheUmfOfTheCasesGravity) {
+  auto file = config::CaseFile::from_file(paper_case);
+  file.set("gravity.g=[0.0, 0.0, -3.71]");
+  const TfmCase c = read_tfm_case(file.root());
+  const fluid::GasProperties gas{c.settings.gas_density, c.settings.gas_viscosity};
+  const fluid::PackedBed bed{1e-3, 925.0, 0.4};
+  EXPECT_DOUBLE_EQ(c.settings.superficial_velocity, fluid::ergun_minimum_fluidization_velocity(gas, bed, 3.71) + 0.177);
+  EXPECT_LT(c.settings.superficial_velocity, fluid::ergun_minimum_fluidization_velocity(gas, bed) + 0.177 - 0.05);
+}
+
+TEST(TfmCase, LinearSolverIsACaseKey) {
+  auto file = config::CaseFile::from_file(paper_case);
+  EXPECT_EQ(read_tfm_case(file.root()).settings.linear_solver, TfmLinearSolver::automatic);
+  file.set("numerics.linear_solver=\"iterative\"");
+  file.set("numerics.linear_tolerance=1e-8");
+  const TfmCase c = read_tfm_case(file.root());
+  EXPECT_EQ(c.settings.linear_solver, TfmLinearSolver::iterative);
+  EXPECT_DOUBLE_EQ(c.settings.linear_tolerance, 1e-8);
+  file.set("numerics.linear_solver=\"multigrid_please\"");
+  EXPECT_THROW(read_tfm_case(file.root()), Error);
+}
+
 TEST(TfmCase, KineticTheoryPresetIsChosenByName) {
   auto file = config::CaseFile::from_file(paper_case);
   file.set("kinetic_theory.preset=\"nieuwland\"");
