@@ -15,6 +15,7 @@ option(BEDMIX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(BEDMIX_TESTS "Build the tests" ON)
 option(BEDMIX_BENCH "Build the benchmarks" ON)
 option(BEDMIX_PYTHON "Build the Python module (python/) if pybind11 and the Python headers are installed" ON)
+option(BEDMIX_HYPRE "Use hypre's multigrid for the gas pressure correction if hypre and MPI are installed" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(BedmixDefaults)
@@ -30,6 +31,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(pugixml 1.11 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
+include(BedmixHypre)  # optional: sets BEDMIX_HYPRE_BUILD
 if(BEDMIX_PYTHON)
   include(BedmixPython)  # before src/: the libraries must then be position-independent
 endif()
