@@ -48,6 +48,15 @@ void GasSolverSettings::validate() const {
   if (!(pressure_tolerance > 0.0 && pressure_tolerance < 1.0)) bad("pressure tolerance must be in (0, 1)", "use e.g. 1e-10");
   if (max_pressure_iterations < 1) bad("pressure solver needs at least one iteration", "use e.g. 1000");
   if (threads < 1 || threads > 1024) bad(fmt::format("gas solver threads = {} outside [1, 1024]", threads), "use 1 (the default) or the number of idle cores");
+  if (!pressure_solver_available(pressure_solver))
+    bad(fmt::format("pressure solver {} needs hypre, which this build of bedmix does not have",
+                    name_of(pressure_solvers, pressure_solver)),
+        "choose another numerics.pressure_solver (e.g. auto), or install libhypre-dev and libopenmpi-dev "
+        "(bash scripts/setup.sh) and build again");
+}
+
+bool pressure_solver_available(PressureSolver solver) {
+  return (solver != PressureSolver::pfmg && solver != PressureSolver::smg) || linear::StructMultigrid::available();
 }
 
 GasState make_gas_state(const Grid& grid, double pressure) {

@@ -33,9 +33,10 @@ inline constexpr std::array<Named<ConvectionScheme>, 3> convection_schemes{{
     {"superbee", ConvectionScheme::superbee},
 }};
 
-/// Solvers for the pressure-correction system (symmetric positive definite): Eigen's and the band Cholesky.
-enum class PressureSolver { automatic, conjugate_gradient_ichol, bicgstab_ilut, sparse_ldlt, lagged_ldlt, banded, lagged_banded };
-inline constexpr std::array<Named<PressureSolver>, 7> pressure_solvers{{
+/// Solvers for the pressure-correction system (symmetric positive definite): Eigen's, the band
+/// Cholesky and hypre's structured multigrid (when the build has hypre).
+enum class PressureSolver { automatic, conjugate_gradient_ichol, bicgstab_ilut, sparse_ldlt, lagged_ldlt, banded, lagged_banded, pfmg, smg };
+inline constexpr std::array<Named<PressureSolver>, 9> pressure_solvers{{
     {"auto", PressureSolver::automatic},  // banded (bandwidth <= 128), else ldlt (2D) / lagged_ldlt (3D); > 20000 cells: cg_ichol
     {"cg_ichol", PressureSolver::conjugate_gradient_ichol},  // ConjugateGradient + IncompleteCholesky
     {"bicgstab_ilut", PressureSolver::bicgstab_ilut},        // BiCGSTAB + IncompleteLUT
@@ -47,7 +48,13 @@ inline constexpr std::array<Named<PressureSolver>, 7> pressure_solvers{{
     {"banded", PressureSolver::banded},
     // CG preconditioned by an earlier step's banded factor (as lagged_ldlt); else lagged_ldlt
     {"lagged_banded", PressureSolver::lagged_banded},
+    // CG preconditioned by a V-cycle of hypre's PFMG / SMG multigrid (fluid/linear/struct_multigrid.hpp)
+    {"pfmg", PressureSolver::pfmg},
+    {"smg", PressureSolver::smg},
 }};
+
+/// Whether `solver` can run in this build (pfmg and smg need hypre).
+bool pressure_solver_available(PressureSolver solver);
 
 struct GasSolverSettings {
   double density = 1.2;     ///< rho_g, kg m-3

@@ -20,6 +20,7 @@ namespace {
 
 bool is_banded(PressureSolver s) { return s == PressureSolver::banded || s == PressureSolver::lagged_banded; }
 bool is_lagged(PressureSolver s) { return s == PressureSolver::lagged_ldlt || s == PressureSolver::lagged_banded; }
+bool is_multigrid(PressureSolver s) { return s == PressureSolver::pfmg || s == PressureSolver::smg; }
 
 // The band numbering of the cells: the slowest axis is the longest active non-periodic one, the
 // others (periodic or not) run faster, so every neighbour, periodic ones included, is within
@@ -43,6 +44,32 @@ std::vector<std::size_t> band_numbering(const Grid& grid, const Boundaries& bc, 
     position[row] = at(0) + count(order[0]) * (at(1) + count(order[1]) * at(2));
   });
   return position;
+}
+
+// The faces normal to axis a in [first, last] (cells elsewhere): d = eps_f A / a_P into d_matrix
+// with eps_f the mean of the two cells, and c = eps_f A d handed on, for an outlet face (p' = 0 on
+// the boundary plane) as outlet(r, c) with r its inner cell, else as coupling(r, q, c) between
+// the cell r below (across the boundary on a periodic axis) and q above.
+template <class Outlet, class Coupling>
+void for_each_pressure_face(const Grid& g, const Boundaries& bc, int a, int first, int last, const Field& eps_new,
+                            const FaceField& a_p_field, FaceField& d_matrix, Outlet&& outlet, Coupling&& coupling) {
+  const auto sa = static_cast<std::size_t>(a);
+  const Index3 ea = unit_index(a);
+  const double area = g.face_area(a);
+  for_each_face(g, a, first, last, [&](const Index3& f) {
+    const double eps_face = 0.5 * (eps_new(f - ea) + eps_new(f));
+    const double d = eps_face * area / a_p_field[a](f);
+    d_matrix[a](f) = d;
+    const double c = eps_face * area * d;
+    const bool lower_outside = f[sa] == 0 && !bc.periodic(a);
+    const bool upper_outside = f[sa] == g.cells[sa] && !bc.periodic(a);
+    if (lower_outside || upper_outside) {
+      const Index3 inner = lower_outside ? f : f - ea;
+      outlet(row_of(g, inner), c);
+      return;
+    }
+    coupling(row_of(g, wrap(g, bc, f - ea)), row_of(g, f), c);
+  });
 }
 
 const std::string checkpoint_where = "checkpoint (gas solver)";
@@ -81,6 +108,16 @@ PressureCorrection::PressureCorrection(const Grid& grid, const Boundaries& bc, P
     if (solver_ == PressureSolver::lagged_banded) band_.keep_single_precision_copy(true);
     band_identity_ = !band_position_.empty();
     for (std::size_t r = 0; r < band_position_.size(); ++r) band_identity_ = band_identity_ && band_position_[r] == r;
+  }
+  const std::array<bool, 3> periodic{bc.periodic(0), bc.periodic(1), bc.periodic(2)};
+  // A periodic axis whose cell count is not a power of two: incomplete-Cholesky CG, the other
+  // solver whose cost does not grow with a band (see StructMultigrid::supports)
+  if (is_multigrid(solver_) && !linear::StructMultigrid::supports(grid.cells, periodic))
+    solver_ = PressureSolver::conjugate_gradient_ichol;
+  if (is_multigrid(solver_)) {
+    multigrid_.emplace(grid.dimension, grid.cells, periodic,
+                       solver_ == PressureSolver::pfmg ? linear::StructMultigrid::Cycle::pfmg : linear::StructMultigrid::Cycle::smg,
+                       tolerance, max_iterations);
   }
   const auto n = static_cast<Eigen::Index>(grid.cell_count());
   matrix_.resize(n, n);
@@ -142,6 +179,10 @@ void PressureCorrection::fill_band_numbered_matrix() {
 void PressureCorrection::assemble(const Grid& g, const Boundaries& bc, const std::vector<std::array<int, 2>>& unknown,
                                   const Field& eps_new, const FaceField& eps_face_new, const FaceField& a_p_field,
                                   FaceField& d_matrix) {
+  if (is_multigrid(solver_)) {
+    assemble_multigrid(g, bc, unknown, eps_new, a_p_field, d_matrix);
+    return;
+  }
   const bool banded = solver_ == PressureSolver::banded;
   // banded and lagged_banded: the entries as lists (diagonal, couplings) in row numbering, the
   // others as triplets
@@ -174,7 +215,6 @@ void PressureCorrection::assemble(const Grid& g, const Boundaries& bc, const std
   for (int a = 0; a < 3; ++a) {
     if (!g.is_active(a)) continue;
     const auto sa = static_cast<std::size_t>(a);
-    const Index3 ea = unit_index(a);
     const double area = g.face_area(a);
     const auto [first, last] = unknown[sa];
     if (lists && !bc.periodic(a)) {
@@ -215,21 +255,9 @@ void PressureCorrection::assemble(const Grid& g, const Boundaries& bc, const std
       }
       continue;
     }
-    for_each_face(g, a, first, last, [&](const Index3& f) {
-      const double eps_face = 0.5 * (eps_new(f - ea) + eps_new(f));
-      const double d = eps_face * area / a_p_field[a](f);
-      d_matrix[a](f) = d;
-      const double c = eps_face * area * d;
-      const bool lower_outside = f[sa] == 0 && !bc.periodic(a);
-      const bool upper_outside = f[sa] == g.cells[sa] && !bc.periodic(a);
-      if (lower_outside || upper_outside) {  // an outlet face: p' = 0 on the boundary plane
-        const Index3 inner = lower_outside ? f : f - ea;
-        const Eigen::Index r = row_of(g, inner);
-        add_diagonal(r, 2.0 * c);
-        return;
-      }
-      add_coupling(row_of(g, wrap(g, bc, f - ea)), row_of(g, f), c);
-    });
+    for_each_pressure_face(
+        g, bc, a, first, last, eps_new, a_p_field, d_matrix, [&](Eigen::Index r, double c) { add_diagonal(r, 2.0 * c); },
+        [&](Eigen::Index r, Eigen::Index q, double c) { add_coupling(r, q, c); });
   }
   if (lists && pinned_) diagonal_[0] += diagonal_[0] > 0.0 ? diagonal_[0] : 1.0;
   if (lists && !banded) fill_band_numbered_matrix();
@@ -283,7 +311,34 @@ void PressureCorrection::assemble(const Grid& g, const Boundaries& bc, const std
       lagged_cg_.preconditioner().use(&band_);
       break;
     case PressureSolver::banded: break;  // assembled and factorised above
+    case PressureSolver::pfmg:
+    case PressureSolver::smg: break;  // assemble_multigrid()
   }
+}
+
+// pfmg, smg: the entries of the general loop of assemble() (the same face porosities and sums),
+// stored per cell for hypre's stencil: the diagonal, and per axis the coupling of each cell to the
+// one below it (across the boundary on a periodic axis).
+void PressureCorrection::assemble_multigrid(const Grid& g, const Boundaries& bc,
+                                            const std::vector<std::array<int, 2>>& unknown, const Field& eps_new,
+                                            const FaceField& a_p_field, FaceField& d_matrix) {
+  diagonal_.setZero(static_cast<Eigen::Index>(g.cell_count()));
+  for (int a = 0; a < 3; ++a) {
+    auto& lower = lower_coupling_[static_cast<std::size_t>(a)];
+    lower.assign(g.is_active(a) ? g.cell_count() : 0, 0.0);
+    if (!g.is_active(a)) continue;
+    const auto [first, last] = unknown[static_cast<std::size_t>(a)];
+    for_each_pressure_face(
+        g, bc, a, first, last, eps_new, a_p_field, d_matrix, [&](Eigen::Index r, double c) { diagonal_[r] += 2.0 * c; },
+        [&](Eigen::Index r, Eigen::Index q, double c) {
+          if (r == q) return;  // a periodic axis of one cell: no coupling
+          diagonal_[r] += c;
+          diagonal_[q] += c;
+          lower[static_cast<std::size_t>(q)] = c;
+        });
+  }
+  if (pinned_) diagonal_[0] += diagonal_[0] > 0.0 ? diagonal_[0] : 1.0;
+  multigrid_->set_matrix(diagonal_, lower_coupling_);
 }
 
 linear::SolveReport PressureCorrection::solve(const linear::Vector& rhs, linear::Vector& solution) {
@@ -297,6 +352,8 @@ linear::SolveReport PressureCorrection::solve(const linear::Vector& rhs, linear:
     case PressureSolver::conjugate_gradient_ichol: return cg_.solve(rhs, solution);
     case PressureSolver::bicgstab_ilut: return bicgstab_.solve(rhs, solution);
     case PressureSolver::sparse_ldlt: return ldlt_.solve(rhs, solution);
+    case PressureSolver::pfmg:
+    case PressureSolver::smg: return multigrid_->solve(rhs, solution);
     case PressureSolver::banded: {
       if (!band_.factorized()) return {0, 0.0, false};
       if (band_identity_) {  // the band numbering is the natural one (z the slow axis)

@@ -2,11 +2,13 @@
 // The gas solver's pressure-correction system (fluid/gas_solver.cpp, step 2 of an outer
 // iteration): its matrix sum_f eps_f A d_f (p'_P - p'_nb), d = eps_f A / a_P, assembled once per
 // step from the momentum diagonal, and its solution by the PressureSolver the settings name (the
-// sparse solvers of fluid/linear/, the band Cholesky in a band numbering of the cells, or CG on an
-// earlier step's factor). Internal to src/fluid; GasSolver owns one.
+// sparse solvers of fluid/linear/, the band Cholesky in a band numbering of the cells, CG on an
+// earlier step's factor, or CG with hypre's structured multigrid). Internal to src/fluid; GasSolver
+// owns one.
 #include <array>
 #include <cstddef>
 #include <iosfwd>
+#include <optional>
 #include <vector>
 
 #include "fluid/boundary.hpp"
@@ -14,13 +16,15 @@
 #include "fluid/grid.hpp"
 #include "fluid/linear/banded_cholesky.hpp"
 #include "fluid/linear/sparse_solvers.hpp"
+#include "fluid/linear/struct_multigrid.hpp"
 
 namespace bedmix::fluid::detail {
 
 class PressureCorrection {
  public:
-  /// `requested` automatic is resolved by the grid (see pressure_solvers in gas_solver.hpp), and a
-  /// band solver on a grid periodic along every axis falls back to ldlt / lagged_ldlt.
+  /// `requested` automatic is resolved by the grid (see pressure_solvers in gas_solver.hpp), a
+  /// band solver on a grid periodic along every axis falls back to ldlt / lagged_ldlt, and a
+  /// multigrid (pfmg, smg) on a periodic axis whose cell count is not a power of two to cg_ichol.
   PressureCorrection(const Grid& grid, const Boundaries& bc, PressureSolver requested, double tolerance,
                      int max_iterations);
 
@@ -49,6 +53,8 @@ class PressureCorrection {
   };
   void fill_band_numbered_matrix();
   void factorize_band_of(const linear::SparseMatrix& m);
+  void assemble_multigrid(const Grid& grid, const Boundaries& bc, const std::vector<std::array<int, 2>>& unknown,
+                          const Field& eps_new, const FaceField& a_p, FaceField& d);
 
   PressureSolver solver_ = PressureSolver::sparse_ldlt;
   bool pinned_ = false;  // no outlet: the pressure level is fixed in cell 0
@@ -70,6 +76,9 @@ class PressureCorrection {
   linear::Vector band_rhs_, diagonal_;
   std::vector<Coupling> off_diagonal_;
   std::vector<std::size_t> matrix_slots_;  // lagged_banded: where each list entry goes in matrix_
+  // pfmg, smg: the matrix per cell, its diagonal (diagonal_) and per axis the coupling to the cell below
+  std::optional<linear::StructMultigrid> multigrid_;
+  std::array<std::vector<double>, 3> lower_coupling_;
 };
 
 }  // namespace bedmix::fluid::detail

@@ -1,6 +1,7 @@
 // The pressure-correction solvers: the gas solver's paths that reuse an earlier step's factor
 // (lagged_banded, lagged_ldlt) or number the cells for a band (banded) against a fresh sparse
-// factorisation every step (ldlt). The band Cholesky itself: tests/fluid/linear/.
+// factorisation every step (ldlt), and hypre's multigrid (pfmg, smg) against ldlt. The band
+// Cholesky and the multigrid on their own: tests/fluid/linear/.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
 #include "core/rng.hpp"
 #include "fluid/gas_solver.hpp"
 
@@ -117,6 +119,51 @@ TEST(PressureSolvers, BandNumberingWithPeriodicAxesAndAPinnedLevel) {
   }
 }
 
+// hypre's multigrid (pfmg, smg) in the gas solver against ldlt: the fluidized bed (an outlet on
+// top), a periodic long axis and a closed box with the pinned level, as above.
+TEST(PressureSolvers, MultigridGivesTheAnswerOfLdlt) {
+  if (!pressure_solver_available(PressureSolver::pfmg))
+    GTEST_SKIP() << "this build has no hypre (libhypre-dev): pfmg and smg are not built in";
+  const Box bed{{0, 0, 0}, {0.025, 0.025, 0.15}};
+  Boundaries periodic_x = Boundaries::fluidized_bed(0.3);
+  periodic_x.at(0, 0).kind = periodic_x.at(0, 1).kind = BoundaryKind::periodic;
+  Boundaries closed;
+  closed.at(1, 0).kind = closed.at(1, 1).kind = BoundaryKind::periodic;
+  closed.at(2, 1).velocity = {0.2, 0.0, 0.0};
+  for (const PressureSolver s : {PressureSolver::pfmg, PressureSolver::smg}) {
+    SCOPED_TRACE(std::string(name_of(pressure_solvers, s)));
+    for (const Grid& grid : {Grid::planar(bed, 20, 120), Grid::box(bed, 6, 6, 36)}) {
+      const Comparison c = compare(grid, Boundaries::fluidized_bed(0.4), s, PressureSolver::sparse_ldlt);
+      EXPECT_LT(c.velocity, same_answer);
+      EXPECT_LT(c.pressure, same_answer);
+    }
+    const Comparison p = compare(Grid::planar({{0, 0, 0}, {0.06, 0.01, 0.02}}, 32, 10), periodic_x, s, PressureSolver::sparse_ldlt);
+    EXPECT_LT(p.velocity, same_answer);
+    EXPECT_LT(p.pressure, same_answer);
+    const Comparison b = compare(Grid::box({{0, 0, 0}, {0.01, 0.01, 0.02}}, 5, 4, 8), closed, s, PressureSolver::sparse_ldlt, false);
+    EXPECT_LT(b.velocity, same_answer);
+    EXPECT_LT(b.pressure, same_answer);
+    // A periodic axis of 30 cells: cg_ichol instead (StructMultigrid::supports)
+    GasSolverSettings settings;
+    settings.pressure_solver = s;
+    EXPECT_EQ(GasSolver(Grid::planar({{0, 0, 0}, {0.06, 0.01, 0.02}}, 30, 10), periodic_x, settings).settings().pressure_solver,
+              PressureSolver::conjugate_gradient_ichol);
+  }
+}
+
+TEST(PressureSolvers, WithoutHypreTheMultigridNamesAreAnInputError) {
+  if (pressure_solver_available(PressureSolver::pfmg)) GTEST_SKIP() << "this build has hypre";
+  GasSolverSettings settings;
+  settings.pressure_solver = PressureSolver::pfmg;
+  try {
+    settings.validate();
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input);
+    EXPECT_NE(std::string(e.what()).find("hypre"), std::string::npos) << e.what();
+  }
+}
+
 // save_state/load_state: a solver loaded from a checkpoint continues bit for bit (the lagged
 // solvers carry their factor's matrix); a checkpoint of another solver's factor is accepted and
 // ignored.
@@ -133,7 +180,9 @@ TEST(PressureSolvers, CheckpointContinuesBitForBit) {
     for_each_cell(grid, [&](const Index3& c) { eps_old(c) = 0.6 + 0.01 * std::sin(0.3 * (n - 1) + c[0] + 2 * c[2]); });
     solver.step(state, {&eps_old, &eps_new, &drag, nullptr}, 1e-4, 1e-4 * n);
   };
-  for (const PressureSolver kind : {PressureSolver::lagged_banded, PressureSolver::lagged_ldlt, PressureSolver::banded}) {
+  for (const PressureSolver kind : {PressureSolver::lagged_banded, PressureSolver::lagged_ldlt, PressureSolver::banded,
+                                    PressureSolver::pfmg, PressureSolver::smg}) {
+    if (!pressure_solver_available(kind)) continue;  // pfmg, smg without hypre
     SCOPED_TRACE(std::string(name_of(pressure_solvers, kind)));
     settings.pressure_solver = kind;
     GasSolver straight(grid, bc, settings);

@@ -145,6 +145,7 @@ TEST(MassConservation, TimeVaryingPorosity2D) {
 
 TEST(MassConservation, EveryPressureSolverReachesItsTolerance) {
   for (const auto& entry : pressure_solvers) {
+    if (!pressure_solver_available(entry.value)) continue;  // pfmg, smg in a build without hypre
     SCOPED_TRACE(std::string(entry.name));
     check_mass_conservation(Grid::planar({{0, 0, 0}, {0.025, 0.025, 0.15}}, 8, 24), entry.value);
     check_mass_conservation(Grid::box({{0, 0, 0}, {0.025, 0.025, 0.15}}, 4, 4, 12), entry.value);
