@@ -37,6 +37,12 @@ DpmCase read_dpm_case(config::CaseFile& file) {
   gs.fail_if_not_converged = numerics.boolean("require_convergence", gs.fail_if_not_converged);
   gs.pressure_solver = lookup(fluid::pressure_solvers, numerics.string("pressure_solver", "auto"),
                               "pressure solver", numerics.where("pressure_solver"));
+  if (!fluid::pressure_solver_available(gs.pressure_solver))
+    throw Error(fmt::format("pressure solver \"{}\" needs hypre, which this build of bedmix does not have",
+                            name_of(fluid::pressure_solvers, gs.pressure_solver)),
+                numerics.where("pressure_solver"),
+                "choose another (e.g. \"auto\"), or install libhypre-dev and libopenmpi-dev (bash scripts/setup.sh) "
+                "and build again");
   // OpenMP threads of the gas solver's loops (the band solves stay serial); the results are the
   // same bits for any count (GasSolver.TwoThreadsGiveTheSameBitsAsOne). Default 1: on busy cores
   // a second thread waits for a descheduled one (docs/fluid.md).

@@ -311,6 +311,23 @@ TEST(CaseSchema, DpmGasSolverKeysLiveInNumericsAndTheOldNamesStillWork) {
   expect_rename_hint(old, "dpm.gas_threads", "numerics.threads", "old.toml:24:");
 }
 
+// pfmg and smg are read where the build has hypre, and refused with the key's file:line where not.
+TEST(CaseSchema, DpmMultigridPressureSolverNeedsHypre) {
+  auto file = config::CaseFile::from_string(std::string(dpm_case) + "[numerics]\npressure_solver = \"pfmg\"\n", "dpm.toml");
+  if (fluid::pressure_solver_available(fluid::PressureSolver::pfmg)) {
+    EXPECT_EQ(read_dpm_case(file).gas_solver.pressure_solver, fluid::PressureSolver::pfmg);
+    return;
+  }
+  try {
+    read_dpm_case(file);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input);
+    EXPECT_NE(std::string(e.what()).find("hypre"), std::string::npos) << e.what();
+    EXPECT_NE(e.where().find("dpm.toml:"), std::string::npos) << e.where();
+  }
+}
+
 TEST(CaseSchema, EveryRenameHasADistinctOldAndNewKey) {
   for (std::size_t i = 0; i < renamed_keys.size(); ++i) {
     EXPECT_NE(renamed_keys[i].old_key, renamed_keys[i].new_key);
