@@ -84,6 +84,7 @@ void get(std::istream& in, T& value) {
 PressureCorrection::PressureCorrection(const Grid& grid, const Boundaries& bc, PressureSolver requested,
                                        double tolerance, int max_iterations)
     : solver_(requested) {
+  const std::array<bool, 3> periodic{bc.periodic(0), bc.periodic(1), bc.periodic(2)};
   if (solver_ == PressureSolver::automatic) {
     // Measured (bench/results/fluid.md): the band factor, fresh every step, wins on 20 x 120 and on
     // 10 x 10 x 60 (bandwidth 100). Its cost grows as cells x bandwidth^2, so wider bands use the
@@ -95,6 +96,13 @@ PressureCorrection::PressureCorrection(const Grid& grid, const Boundaries& bc, P
               : band_possible && bandwidth <= 128      ? PressureSolver::banded
               : grid.dimension == 2                   ? PressureSolver::sparse_ldlt
                                                       : PressureSolver::lagged_ldlt;
+    // With hypre (bench/results/fluid.md, 2026-12-22): CG with PFMG costs the same per cell from
+    // 6,000 to 1.2 million 3D cells and beats every other solver but the band factor of bandwidth
+    // <= 128 (2.4x faster than PFMG on 10 x 10 x 60): from 24,000 3D cells on it is 3x faster than
+    // cg_ichol, 6x than lagged_ldlt; cg_ichol falls further behind as the grid grows.
+    const bool multigrid = linear::StructMultigrid::available() && linear::StructMultigrid::supports(grid.cells, periodic);
+    if (multigrid && (solver_ == PressureSolver::conjugate_gradient_ichol || solver_ == PressureSolver::lagged_ldlt))
+      solver_ = PressureSolver::pfmg;
   }
   if (is_banded(solver_)) {
     std::size_t bandwidth = 0;
@@ -109,7 +117,6 @@ PressureCorrection::PressureCorrection(const Grid& grid, const Boundaries& bc, P
     band_identity_ = !band_position_.empty();
     for (std::size_t r = 0; r < band_position_.size(); ++r) band_identity_ = band_identity_ && band_position_[r] == r;
   }
-  const std::array<bool, 3> periodic{bc.periodic(0), bc.periodic(1), bc.periodic(2)};
   // A periodic axis whose cell count is not a power of two: incomplete-Cholesky CG, the other
   // solver whose cost does not grow with a band (see StructMultigrid::supports)
   if (is_multigrid(solver_) && !linear::StructMultigrid::supports(grid.cells, periodic))

@@ -2,12 +2,13 @@
 // Conjugate gradients preconditioned by one V-cycle of a structured-grid multigrid from hypre's
 // Struct interface, for the gas solver's cell-centred pressure-correction matrix (5-point in 2D,
 // 7-point in 3D, symmetric positive definite): PFMG (semicoarsening, pointwise relaxation) or SMG
-// (semicoarsening, line/plane relaxation, more robust to anisotropy, dearer per cycle). hypre
-// User's Manual, "Struct System Interface" and "PFMG" / "SMG" (hypre 2.26, hypre.readthedocs.io):
-// multigrid converges in a number of cycles that hardly grows with the grid, so a solve costs
-// O(cells), where a band Cholesky factor costs cells x bandwidth^2 (banded_cholesky.hpp) and CG with
-// incomplete Cholesky needs iterations in proportion to 1/h, as the condition number grows as h^-2
-// (Saad, Iterative Methods for Sparse Linear Systems, 2nd ed., 2003, section 10.3): cells^(4/3) in 3D.
+// (semicoarsening, line/plane relaxation: "particularly robust", PFMG "much more efficient per
+// V-cycle"; hypre User's Manual, chapters "Structured-Grid System Interface (Struct)" and "Solvers
+// and Preconditioners"). Multigrid converges in a number of cycles that hardly grows with the
+// grid, so a solve costs O(cells), where a band Cholesky factor costs cells x bandwidth^2
+// (banded_cholesky.hpp) and CG with incomplete Cholesky needs iterations in proportion to 1/h, as
+// the condition number grows as h^-2 (Saad, Iterative Methods for Sparse Linear Systems, 2nd ed.,
+// 2003, section 10.3): cells^(4/3) in 3D.
 //
 // The matrix is given per cell (the row numbering of fluid/grid_rows.hpp, x fastest): its diagonal
 // and, per active axis, the coupling c >= 0 to the neighbour below (entry -c), wrapped on a
