@@ -4,12 +4,15 @@
 // iterations per step. Step3DDpm: 10 x 10 x 60 with the CFD-DEM paper case's gas settings.
 // PressureSystem2D: the 20 x 120 pressure matrix alone (one factorisation, three solves).
 // Step2DThreads, Step3DDpmThreads: GasSolverSettings::threads = 1, 2 (wall and process CPU time).
+// Step3DScaling, Step2DScaling: 3D beds from 10 x 10 x 60 to 100 x 100 x 120 cells, 2D beds from
+// 20 x 120 to 160 x 960, per pressure solver.
 // The issue-4 figures (bench/results/fluid.md):
 //   bench_fluid --benchmark_filter='Step2D/solver:0/|Step3D/solver:0/|Step3DDpm/solver:0/outer:20|Step3DDpm/solver:6/outer:1|PressureSystem2D' --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
@@ -53,7 +56,8 @@ struct BedFixture {
     return s;
   }
 
-  BedFixture(const Grid& g, PressureSolver pressure_solver, int outer, bool dpm = false, int threads = 1)
+  // warmup: steps to develop the flow before the measured ones.
+  BedFixture(const Grid& g, PressureSolver pressure_solver, int outer, bool dpm = false, int threads = 1, int warmup = 20)
       : grid(g),
         solver(g, Boundaries::fluidized_bed(0.267 + 0.177), settings(pressure_solver, outer, dpm, threads)),
         state(make_gas_state(g)),
@@ -61,14 +65,17 @@ struct BedFixture {
         eps_new(make_cell_field(g, 1.0)),
         drag(make_face_field(g)),
         dt(dpm ? 1e-4 : 2e-5) {
-    // A bed of height 0.04 m with a bubble-like void in it.
+    // A bed of height 0.04 m with a bubble-like void in it, in a domain of 0.025 x 0.15 m (x, z);
+    // in other domains the same shape scaled with the domain's height, centred in x.
+    const Box domain = grid.domain();
+    const double scale = (domain.upper.z - domain.lower.z) / 0.15, centre = 0.5 * (domain.lower.x + domain.upper.x);
     for_each_cell(grid, [&](const Index3& c) {
       const Vec3 x = grid.cell_centre(c);
-      const double r = std::hypot(x.x - 0.0125, x.z - 0.02);
-      eps_new(c) = x.z > 0.04 ? 1.0 : (r < 0.006 ? 0.95 : 0.42 + 0.05 * rng.uniform());
+      const double r = std::hypot(x.x - centre, x.z - 0.02 * scale);
+      eps_new(c) = x.z > 0.04 * scale ? 1.0 : (r < 0.006 * scale ? 0.95 : 0.42 + 0.05 * rng.uniform());
     });
     eps_old = eps_new;
-    for (int n = 0; n < 20; ++n) advance();  // develop the flow
+    for (int n = 0; n < warmup; ++n) advance();  // develop the flow
   }
 
   void update_coupling() {
@@ -96,8 +103,9 @@ struct BedFixture {
   }
 };
 
-void run(benchmark::State& bench, const Grid& grid, PressureSolver solver, int outer, bool dpm = false, int threads = 1) {
-  BedFixture bed(grid, solver, outer, dpm, threads);
+void run(benchmark::State& bench, const Grid& grid, PressureSolver solver, int outer, bool dpm = false, int threads = 1,
+         int warmup = 20) {
+  BedFixture bed(grid, solver, outer, dpm, threads, warmup);
   double linear = 0.0, total = 0.0, outer_sum = 0.0, pressure_sum = 0.0;
   for (auto _ : bench) {
     bench.PauseTiming();
@@ -114,6 +122,7 @@ void run(benchmark::State& bench, const Grid& grid, PressureSolver solver, int o
   bench.counters["linear_share"] = total > 0.0 ? linear / total : 0.0;
   bench.counters["outer_per_step"] = outer_sum / n;
   bench.counters["pressure_iterations_per_step"] = pressure_sum / n;
+  bench.counters["cells"] = static_cast<double>(grid.cell_count());
 }
 
 const Box bed_2d{{0, 0, 0}, {0.025, 0.025, 0.15}};
@@ -236,7 +245,41 @@ void Step3DDpmThreads(benchmark::State& s) {
 BENCHMARK(Step2DThreads)->ArgNames({"threads"})->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(Step3DDpmThreads)->ArgNames({"threads"})->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
-// range(0): PressureSolver (0 auto, 1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded); range(1): max outer iterations.
+// 3D beds of growing size at the 10 x 10 x 60 grid's cell size (2.5 mm), the bed and its void
+// scaled with the domain's height, with the CFD-DEM paper case's gas settings and converged outer
+// iterations (up to 20): cost per cell against cell count for each pressure solver. range: nx, ny,
+// nz, PressureSolver. Two warm-up steps only and a fixed count of measured steps, so that the
+// large grids (a step of seconds) stay affordable: bench/results/fluid.md, 2026-12-22 (issue 21).
+void Step3DScaling(benchmark::State& s) {
+  const int nx = static_cast<int>(s.range(0)), ny = static_cast<int>(s.range(1)), nz = static_cast<int>(s.range(2));
+  const double h = 0.0025;
+  run(s, Grid::box({{0, 0, 0}, {nx * h, ny * h, nz * h}}, nx, ny, nz), static_cast<PressureSolver>(s.range(3)), 20, true, 1, 2);
+}
+void scaling_grids(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"nx", "ny", "nz", "solver"});
+  // 1 cg_ichol, 3 ldlt, 4 lagged_ldlt, 5 banded, 7 pfmg, 8 smg; the direct factors only where their fill fits
+  for (const int solver : {7, 8, 1, 3, 4, 5}) b->Args({10, 10, 60, solver});
+  for (const int solver : {7, 8, 1, 3, 4}) b->Args({20, 20, 60, solver});
+  for (const int solver : {7, 8, 1, 4}) b->Args({40, 40, 120, solver});
+  for (const int solver : {7, 1}) b->Args({60, 60, 120, solver});
+  for (const int solver : {7, 1}) b->Args({100, 100, 120, solver});
+}
+BENCHMARK(Step3DScaling)->Apply(scaling_grids)->Iterations(5)->Unit(benchmark::kMillisecond);
+
+// The same for 2D beds (x-z, depth 2.5 mm) from the paper's 20 x 120 grid up: range nx, nz, PressureSolver.
+void Step2DScaling(benchmark::State& s) {
+  const int nx = static_cast<int>(s.range(0)), nz = static_cast<int>(s.range(1));
+  const double h = 0.0025;
+  run(s, Grid::planar({{0, 0, 0}, {nx * h, h, nz * h}}, nx, nz), static_cast<PressureSolver>(s.range(2)), 20, true, 1, 2);
+}
+void scaling_grids_2d(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"nx", "nz", "solver"});
+  for (const auto& [nx, nz] : {std::pair{20, 120}, std::pair{40, 240}, std::pair{80, 480}, std::pair{160, 960}})
+    for (const int solver : {7, 1, 3, 5}) b->Args({nx, nz, solver});
+}
+BENCHMARK(Step2DScaling)->Apply(scaling_grids_2d)->Iterations(5)->Unit(benchmark::kMillisecond);
+
+// range(0): PressureSolver (0 auto, 1 cg_ichol, 2 bicgstab_ilut, 3 ldlt, 4 lagged_ldlt, 5 banded, 6 lagged_banded, 7 pfmg, 8 smg); range(1): max outer iterations.
 BENCHMARK(Step2D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({5, 1})->Args({3, 20})->Args({3, 1})->Args({4, 20})->Args({4, 1})->Args({1, 20})->Args({2, 20})->Unit(benchmark::kMillisecond);
 BENCHMARK(Step3DDpm)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({4, 20})->Args({5, 20})->Args({6, 20})->Args({6, 1})->Args({5, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(Step3D)->ArgNames({"solver", "outer"})->Args({0, 20})->Args({0, 1})->Args({6, 20})->Args({6, 1})->Args({5, 20})->Args({1, 20})->Args({1, 1})->Args({3, 20})->Args({4, 20})->Args({4, 1})->Args({2, 20})->Unit(benchmark::kMillisecond);
