@@ -37,7 +37,9 @@ inline constexpr std::array<Named<ConvectionScheme>, 3> convection_schemes{{
 /// Cholesky and hypre's structured multigrid (when the build has hypre).
 enum class PressureSolver { automatic, conjugate_gradient_ichol, bicgstab_ilut, sparse_ldlt, lagged_ldlt, banded, lagged_banded, pfmg, smg };
 inline constexpr std::array<Named<PressureSolver>, 9> pressure_solvers{{
-    {"auto", PressureSolver::automatic},  // banded (bandwidth <= 128), else ldlt (2D) / lagged_ldlt (3D); > 20000 cells: cg_ichol
+    // banded (bandwidth <= 128), else ldlt (2D) / lagged_ldlt (3D); > 20000 cells: cg_ichol. With
+    // hypre: banded (bandwidth <= 128), else ldlt (2D, <= 20000 cells), else pfmg
+    {"auto", PressureSolver::automatic},
     {"cg_ichol", PressureSolver::conjugate_gradient_ichol},  // ConjugateGradient + IncompleteCholesky
     {"bicgstab_ilut", PressureSolver::bicgstab_ilut},        // BiCGSTAB + IncompleteLUT
     {"ldlt", PressureSolver::sparse_ldlt},                   // SimplicialLDLT (direct, AMD ordering)

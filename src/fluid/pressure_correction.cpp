@@ -92,17 +92,23 @@ PressureCorrection::PressureCorrection(const Grid& grid, const Boundaries& bc, P
     // factor's fill is too large) incomplete-Cholesky CG.
     std::size_t bandwidth = 0;
     const bool band_possible = !band_numbering(grid, bc, bandwidth).empty();
-    solver_ = grid.cell_count() > 20000               ? PressureSolver::conjugate_gradient_ichol
-              : band_possible && bandwidth <= 128      ? PressureSolver::banded
-              : grid.dimension == 2                   ? PressureSolver::sparse_ldlt
-                                                      : PressureSolver::lagged_ldlt;
-    // With hypre (bench/results/fluid.md, 2026-12-22): CG with PFMG costs the same per cell from
-    // 6,000 to 1.2 million 3D cells and beats every other solver but the band factor of bandwidth
-    // <= 128 (2.4x faster than PFMG on 10 x 10 x 60): from 24,000 3D cells on it is 3x faster than
-    // cg_ichol, 6x than lagged_ldlt; cg_ichol falls further behind as the grid grows.
-    const bool multigrid = linear::StructMultigrid::available() && linear::StructMultigrid::supports(grid.cells, periodic);
-    if (multigrid && (solver_ == PressureSolver::conjugate_gradient_ichol || solver_ == PressureSolver::lagged_ldlt))
-      solver_ = PressureSolver::pfmg;
+    const bool narrow_band = band_possible && bandwidth <= 128;
+    if (linear::StructMultigrid::available() && linear::StructMultigrid::supports(grid.cells, periodic)) {
+      // With hypre (Step3DScaling, Step2DScaling, 2026-12-22): CG with PFMG costs the same per
+      // cell at every size (3D about 3 us per cell and step, 2D 1.2-1.4 us). The band factor's
+      // cost per cell grows as bandwidth^2 but not with the grid's length: up to bandwidth 128 it
+      // wins (10 x 10 x 60: 2.4x faster than PFMG; 80 x 480, 38,400 cells: 1.3x). The sparse
+      // factor wins on small 2D grids (9,600 cells: 2.2x; equal at 38,400), and PFMG everywhere
+      // else: in 3D from 24,000 cells on 3x faster than cg_ichol and 6x than lagged_ldlt.
+      solver_ = narrow_band                                      ? PressureSolver::banded
+                : grid.dimension == 2 && grid.cell_count() <= 20000 ? PressureSolver::sparse_ldlt
+                                                                    : PressureSolver::pfmg;
+    } else {
+      solver_ = grid.cell_count() > 20000 ? PressureSolver::conjugate_gradient_ichol
+                : narrow_band             ? PressureSolver::banded
+                : grid.dimension == 2     ? PressureSolver::sparse_ldlt
+                                          : PressureSolver::lagged_ldlt;
+    }
   }
   if (is_banded(solver_)) {
     std::size_t bandwidth = 0;

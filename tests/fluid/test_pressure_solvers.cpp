@@ -151,6 +151,22 @@ TEST(PressureSolvers, MultigridGivesTheAnswerOfLdlt) {
   }
 }
 
+// auto: the band factor up to bandwidth 128 at any length, the sparse factor on small 2D grids with
+// a wider band, else pfmg with hypre and the earlier choice without (bench/results/fluid.md).
+TEST(PressureSolvers, AutoChoosesByBandwidthCellCountAndHypre) {
+  const auto chosen = [](const Grid& grid) {
+    return GasSolver(grid, Boundaries::fluidized_bed(0.4), GasSolverSettings{}).settings().pressure_solver;
+  };
+  const bool hypre = pressure_solver_available(PressureSolver::pfmg);
+  const Box bed{{0, 0, 0}, {0.025, 0.025, 0.15}};
+  EXPECT_EQ(chosen(Grid::planar(bed, 20, 120)), PressureSolver::banded);
+  EXPECT_EQ(chosen(Grid::box(bed, 10, 10, 60)), PressureSolver::banded);
+  EXPECT_EQ(chosen(Grid::planar(bed, 80, 480)), hypre ? PressureSolver::banded : PressureSolver::conjugate_gradient_ichol);
+  EXPECT_EQ(chosen(Grid::planar(bed, 130, 140)), PressureSolver::sparse_ldlt);
+  EXPECT_EQ(chosen(Grid::box(bed, 12, 12, 60)), hypre ? PressureSolver::pfmg : PressureSolver::lagged_ldlt);
+  EXPECT_EQ(chosen(Grid::box(bed, 20, 20, 60)), hypre ? PressureSolver::pfmg : PressureSolver::conjugate_gradient_ichol);
+}
+
 TEST(PressureSolvers, WithoutHypreTheMultigridNamesAreAnInputError) {
   if (pressure_solver_available(PressureSolver::pfmg)) GTEST_SKIP() << "this build has hypre";
   GasSolverSettings settings;
