@@ -100,8 +100,8 @@ struct StructMultigrid::Hypre {
   // operators, one sweep before and one after the coarse-grid correction. Red/black Gauss-Seidel
   // (relax type 2, which takes hypre's non-Galerkin coarse operators) with two sweeps each was
   // 0.70x as dear on the benchmark's beds (2026-12-22), but stalled on a 8 x 16 x 21 system with
-  // couplings varying 100x (500 CG iterations to 7.7e-7; the defaults: 26 to 1e-10).
-  // SMG: its plane smoother, one sweep before and one after, as the hypre manual's PCG examples.
+  // couplings varying 100x (500 CG iterations to 7.7e-7; the defaults: 24 to 1e-10).
+  // SMG: its plane smoother, one sweep before and one after.
   void make_solvers() {
     destroy_solvers();
     check(HYPRE_StructPCGCreate(comm, &pcg), "PCGCreate");
