@@ -10,6 +10,7 @@ add_executable(bedmix
   cmd_study.cpp
   cmd_report.cpp
   study.cpp
+  slurm.cpp
 )
 target_link_libraries(bedmix PRIVATE bedmix::core bedmix::config bedmix::io bedmix::mixing bedmix::sim CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(bedmix PRIVATE BEDMIX_VERSION="${PROJECT_VERSION}")

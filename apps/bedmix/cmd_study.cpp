@@ -2,7 +2,10 @@
 // `bedmix run` (a child process of this binary) in its own folder, several at once; models whose
 // runs do not analyse mixing in-line (dem, dpm) get `bedmix mix` on their dumps afterwards. The
 // study is resumable: finished cases (marker study_done) are skipped, stopped ones continue from
-// their checkpoint (`bedmix run --resume`) where the model has checkpoints.
+// their checkpoint (`bedmix run --resume`) where the model has checkpoints. With --scheduler slurm
+// the cases are submitted as one Slurm job array instead (slurm.hpp); each array task runs the
+// hidden `bedmix study-task DIR INDEX`, which plans and runs its one case by the same code
+// (plan_study, run_cases) and records it in study.json under the study's lock.
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
@@ -12,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -21,10 +25,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -34,6 +41,7 @@
 #include "core/error.hpp"
 #include "core/strings.hpp"
 #include "sim/run_case.hpp"
+#include "slurm.hpp"
 #include "study.hpp"
 #include "terminal_progress.hpp"
 
@@ -51,6 +59,9 @@ struct StudyArgs {
   std::string out;
   int jobs = 0;
   bool quiet = false;
+  std::string scheduler = "local";
+  SlurmOptions slurm;
+  std::vector<std::string> slurm_options_given;  ///< the Slurm options on the command line, e.g. "--partition"
 };
 
 std::atomic<bool> study_stop{false};
@@ -205,23 +216,36 @@ class StudyDisplay {
   std::vector<std::string> seen_;
 };
 
-void run_study(const StudyArgs& args, const GlobalOptions& global) {
-  const bool quiet = args.quiet || global.quiet;
-  if (args.vary.empty()) throw Error("a study needs at least one --vary KEY=V1,V2,...", "bedmix study", "e.g. --vary gas.pressure=1e5,2e5,4e5");
-  const fs::path case_file = fs::absolute(args.case_file);
-  if (!fs::exists(case_file)) throw Error("the case file does not exist", args.case_file, "give a case file (docs/case-files.md)");
+/// What a study is: the case file (absolute), the --set keys of every case, the varied keys, the
+/// folder. From the command line, or from study.json in an array task.
+struct StudySpec {
+  fs::path case_file;
+  std::vector<std::string> sets;
+  std::vector<StudyVary> vary;
+  fs::path dir;
+};
+
+/// The study's cases and what each needs, by the rules every way of running a study shares (a
+/// local study, a Slurm submission, an array task): a case with the marker study_done is finished;
+/// a folder holding the same case with an earlier time.end and a checkpoint goes on from it; a
+/// folder holding another case is an error; anything else runs (from its checkpoint if it has one,
+/// decided when it starts: start_run).
+struct StudyPlan {
   Study study;
-  study.case_file = case_file.string();
-  study.sets = args.sets;
-  std::set<std::string> keys;
-  for (const auto& text : args.vary) {
-    study.vary.push_back(parse_vary(text));
-    if (!keys.insert(study.vary.back().key).second)
-      throw Error("the key '" + study.vary.back().key + "' is varied twice", "--vary " + text, "give each key one --vary with all its values");
-  }
-  const fs::path dir = args.out.empty() ? fs::path("study_" + case_file.stem().string()) : fs::path(args.out);
-  const int jobs = args.jobs > 0 ? args.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  if (args.jobs < 0) throw Error("--jobs must be at least 1", "--jobs", "e.g. --jobs 4 (default: the number of cores)");
+  std::vector<CaseRun> runs;  ///< one per case of `study`, in its order (c points into study.cases)
+  fs::path self;              ///< this bedmix binary, which runs the cases
+};
+
+/// Reads and checks every combination, then prepares the folders (creates the study folder,
+/// removes the finished marker of a case to be continued to a later end). With `only`, an array
+/// task's own case: the others are named (names depend on all combinations) but neither read
+/// nor touched, since other tasks are writing their folders meanwhile.
+void plan_study(const StudySpec& spec, std::optional<std::size_t> only, StudyPlan& plan) {
+  const fs::path& dir = spec.dir;
+  Study& study = plan.study;
+  study.case_file = spec.case_file.string();
+  study.sets = spec.sets;
+  study.vary = spec.vary;
 
   // Every combination is read and checked before anything runs: a misspelt key fails here.
   std::vector<double> end_times;
@@ -234,28 +258,31 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
     for (int k = 2; !names.insert(c.name).second; ++k) c.name = case_folder_name(study.vary, values) + "-" + std::to_string(k);
     double end = 0.0;
     bool longer = false;
-    try {
-      config::CaseFile file = load_combination(case_file, study.sets, study.vary, values);
-      c.model = check_combination(file, end);
-      c.study_mixes_dumps = sim::case_model_entry(file).study_mixes_dumps;
-      // A folder from an earlier study must hold this very case.
-      const fs::path as_run = dir / c.name / "case.toml";
-      if (fs::exists(as_run)) {
-        std::ifstream in(as_run, std::ios::binary);
-        const std::string previous((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        const std::string expected = load_combination(case_file, study.sets, study.vary, values).to_toml();
-        const RunRelation relation = compare_with_run(expected, previous);
-        const bool has_checkpoint = fs::exists(dir / c.name / "checkpoint" / "state.bin");
-        if (relation == RunRelation::different || (relation == RunRelation::longer && !has_checkpoint))
-          throw Error(relation == RunRelation::longer
-                          ? "the folder holds a shorter run of this case but no checkpoint to continue it from"
-                          : "the folder holds a run of a different case (its case.toml differs from this "
-                            "combination in more than a later time.end)",
-                      (dir / c.name).string(), "use another --out, or delete the folder to run it again");
-        longer = relation == RunRelation::longer;  // the same case with a later end: it goes on from its checkpoint
+    // An array task reads its own case only.
+    if (!only || *only == study.cases.size()) {
+      try {
+        config::CaseFile file = load_combination(spec.case_file, study.sets, study.vary, values);
+        c.model = check_combination(file, end);
+        c.study_mixes_dumps = sim::case_model_entry(file).study_mixes_dumps;
+        // A folder from an earlier study must hold this very case.
+        const fs::path as_run = dir / c.name / "case.toml";
+        if (fs::exists(as_run)) {
+          std::ifstream in(as_run, std::ios::binary);
+          const std::string previous((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+          const std::string expected = load_combination(spec.case_file, study.sets, study.vary, values).to_toml();
+          const RunRelation relation = compare_with_run(expected, previous);
+          const bool has_checkpoint = fs::exists(dir / c.name / "checkpoint" / "state.bin");
+          if (relation == RunRelation::different || (relation == RunRelation::longer && !has_checkpoint))
+            throw Error(relation == RunRelation::longer
+                            ? "the folder holds a shorter run of this case but no checkpoint to continue it from"
+                            : "the folder holds a run of a different case (its case.toml differs from this "
+                              "combination in more than a later time.end)",
+                        (dir / c.name).string(), "use another --out, or delete the folder to run it again");
+          longer = relation == RunRelation::longer;  // the same case with a later end: it goes on from its checkpoint
+        }
+      } catch (const Error& e) {
+        throw e.with_context("study case " + c.name);
       }
-    } catch (const Error& e) {
-      throw e.with_context("study case " + c.name);
     }
     end_times.push_back(end);
     run_longer.push_back(longer);
@@ -265,13 +292,15 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error("cannot create the study folder: " + ec.message(), dir.string(), "give a writable --out", ErrorKind::runtime);
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  plan.self = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw Error("cannot find the bedmix binary (/proc/self/exe): " + ec.message(), "bedmix study", "run bedmix on Linux", ErrorKind::runtime);
 
-  std::vector<CaseRun> runs(study.cases.size());
+  std::vector<CaseRun>& runs = plan.runs;
+  runs.assign(study.cases.size(), CaseRun{});
   for (std::size_t i = 0; i < runs.size(); ++i) {
     runs[i].c = &study.cases[i];
     runs[i].dir = dir / study.cases[i].name;
+    if (only && *only != i) continue;
     runs[i].end_time = end_times[i];
     runs[i].continue_to_end = run_longer[i];
     if (runs[i].continue_to_end) {
@@ -284,8 +313,14 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
       runs[i].c->note = "finished earlier";
     }
   }
-  write_study_manifest(dir, study);
+}
 
+/// Runs the cases of `runs` that are not finished, `jobs` at once: each case's `bedmix run` (fresh,
+/// or --resume from its checkpoint), then `bedmix mix` on its dumps where the run analysed no
+/// mixing, then the marker study_done. `save` records the cases' states (study.json) whenever one
+/// changes. SIGINT and SIGTERM stop every case with its checkpoint. Returns whether it was stopped.
+bool run_cases(const StudySpec& spec, const fs::path& self, std::vector<CaseRun>& runs, int jobs, bool quiet,
+               const std::function<void()>& save) {
   // Each child gets an equal share of the cores (OpenMP threads of the DEM), unless the user chose.
   std::vector<std::string> env;
   if (!std::getenv("OMP_NUM_THREADS")) {
@@ -307,9 +342,9 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
     } else {
       fs::remove_all(r.dir);  // a stale partial run
       fs::create_directories(r.dir);
-      cmd.push_back(case_file.string());
-      for (const auto& s : study.sets) cmd.insert(cmd.end(), {"--set", s});
-      for (std::size_t k = 0; k < study.vary.size(); ++k) cmd.insert(cmd.end(), {"--set", study.vary[k].key + "=" + r.c->values[k]});
+      cmd.push_back(spec.case_file.string());
+      for (const auto& s : spec.sets) cmd.insert(cmd.end(), {"--set", s});
+      for (std::size_t k = 0; k < spec.vary.size(); ++k) cmd.insert(cmd.end(), {"--set", spec.vary[k].key + "=" + r.c->values[k]});
       cmd.insert(cmd.end(), {"--out", r.dir.string()});
     }
     r.resumed = resume;
@@ -355,7 +390,7 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
       if (r.phase == CaseRun::Phase::finished) continue;
       start_run(r);
       ++running;
-      write_study_manifest(dir, study);
+      save();
     }
     if (running == 0 && (next >= runs.size() || study_stop.load())) break;
     bool changed = false;
@@ -402,7 +437,7 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
         }
       }
     }
-    if (changed) write_study_manifest(dir, study);
+    if (changed) save();
     display.draw(runs, changed);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
@@ -410,8 +445,122 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
   std::signal(SIGTERM, SIG_DFL);
   display.draw(runs, true);
   const bool stopped = study_stop.load();
-  for (auto& c : study.cases)
-    if (c.status == "running") c.status = "interrupted";
+  for (auto& r : runs)
+    if (r.c->status == "running") r.c->status = "interrupted";
+  return stopped;
+}
+
+/// The schedulers `--scheduler` takes.
+constexpr std::array<std::string_view, 2> schedulers{"local", "slurm"};
+
+/// A study's cases as a Slurm job array: the script, sbatch, the cases marked queued. Cases that
+/// are finished are not submitted; if none is left, study.csv is written and nothing submitted.
+void submit_study(StudyPlan& plan, const fs::path& dir, const SlurmOptions& options, const fs::path& sbatch) {
+  Study& study = plan.study;
+  std::vector<std::size_t> to_run;
+  for (std::size_t i = 0; i < plan.runs.size(); ++i)
+    if (plan.runs[i].phase != CaseRun::Phase::finished) to_run.push_back(i);
+  write_study_manifest(dir, study);
+  if (to_run.empty()) {
+    write_study_table(dir, study);
+    fmt::print("bedmix study: all {} cases in {}/ are finished; nothing submitted\n", study.cases.size(), dir.string());
+    fmt::print("results: {}/study.json (manifest), {}/study.csv (table); `bedmix report {}` makes the report\n",
+               dir.string(), dir.string(), dir.string());
+    return;
+  }
+
+  std::error_code ec;
+  fs::create_directories(dir / "slurm", ec);
+  if (ec) throw Error("cannot create " + (dir / "slurm").string() + ": " + ec.message(), dir.string(), "check the study folder", ErrorKind::runtime);
+  const fs::path script = dir / "slurm" / "study.sbatch";
+  {
+    std::ofstream out(script, std::ios::binary | std::ios::trunc);
+    out << slurm_script(plan.self, dir, to_run, options);
+    if (!out) throw Error("cannot write the batch script", script.string(), "check the study folder", ErrorKind::runtime);
+  }
+  std::string job;
+  {
+    // Held from before sbatch until the queued states are written: a task that starts at once
+    // waits for it, so its own update of study.json comes after this one and is not lost.
+    StudyLock lock(dir);
+    job = submit_script(sbatch, script);
+    for (std::size_t i : to_run) {
+      StudyCase& c = study.cases[i];
+      c.note = fmt::format("Slurm job {}_{}", job, i) + (c.note.empty() ? "" : "; " + c.note);
+      c.status = "queued";
+    }
+    write_study_manifest(dir, study);
+    write_study_table(dir, study);
+    record_submission(dir, job, array_ranges(to_run));
+  }
+
+  const std::size_t finished = study.cases.size() - to_run.size();
+  fmt::print("bedmix study: submitted {} of {} cases in {}/ to Slurm as job array {} (tasks {}){}\n", to_run.size(),
+             study.cases.size(), dir.string(), job, array_ranges(to_run),
+             finished > 0 ? fmt::format("; {} finished earlier", finished) : "");
+  std::size_t width = 4;
+  for (std::size_t i : to_run) width = std::max(width, study.cases[i].name.size());
+  fmt::print("  {:>5}  {:<{}}\n", "task", "case", width);
+  for (std::size_t i : to_run) fmt::print("  {:>5}  {}\n", i, study.cases[i].name);
+  fmt::print("follow it:  squeue -j {}   (each task's output: {}/slurm/{}_<task>.log; the case's own: <case>/run.log)\n", job,
+             dir.string(), job);
+  fmt::print("stop one:   scancel {}_<task>   (the case stops with its checkpoint; all: scancel {})\n", job, job);
+  fmt::print("afterwards: study.json and study.csv are updated as each task ends; `bedmix report {}` makes the report;\n"
+             "            run this same command again to continue stopped or failed cases (finished ones are skipped)\n",
+             dir.string());
+}
+
+void run_study(const StudyArgs& args, const GlobalOptions& global) {
+  const bool quiet = args.quiet || global.quiet;
+  if (std::find(schedulers.begin(), schedulers.end(), args.scheduler) == schedulers.end())
+    throw Error(fmt::format("unknown scheduler '{}'", args.scheduler), "--scheduler " + args.scheduler,
+                suggestion(args.scheduler, schedulers) +
+                    " (local: the cases run on this machine, the default; slurm: a Slurm job array, one task per case)");
+  const bool slurm = args.scheduler == "slurm";
+  if (!slurm && !args.slurm_options_given.empty())
+    throw Error(fmt::format("{} is an option of --scheduler slurm", args.slurm_options_given.front()),
+                args.slurm_options_given.front(), "add --scheduler slurm, or leave it out to run the cases on this machine");
+  if (args.vary.empty()) throw Error("a study needs at least one --vary KEY=V1,V2,...", "bedmix study", "e.g. --vary gas.pressure=1e5,2e5,4e5");
+  const fs::path case_file = fs::absolute(args.case_file);
+  if (!fs::exists(case_file)) throw Error("the case file does not exist", args.case_file, "give a case file (docs/case-files.md)");
+  StudySpec spec;
+  spec.case_file = case_file;
+  spec.sets = args.sets;
+  std::set<std::string> keys;
+  for (const auto& text : args.vary) {
+    spec.vary.push_back(parse_vary(text));
+    if (!keys.insert(spec.vary.back().key).second)
+      throw Error("the key '" + spec.vary.back().key + "' is varied twice", "--vary " + text, "give each key one --vary with all its values");
+  }
+  const fs::path dir = args.out.empty() ? fs::path("study_" + case_file.stem().string()) : fs::path(args.out);
+  // The array tasks run elsewhere, in another working directory: they get absolute paths.
+  spec.dir = slurm ? fs::absolute(dir).lexically_normal() : dir;
+  const int jobs = args.jobs > 0 ? args.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (args.jobs < 0) throw Error("--jobs must be at least 1", "--jobs", "e.g. --jobs 4 (default: the number of cores)");
+  fs::path sbatch;
+  if (slurm) {
+    check_slurm_options(args.slurm);
+    sbatch = require_sbatch();
+  }
+  // Tasks of an earlier submission still queued or running write into the folders this would
+  // check and run.
+  if (const auto job = active_submission(spec.dir))
+    throw Error(fmt::format("Slurm job {} of this study still has tasks queued or running", *job), spec.dir.string(),
+                fmt::format("wait until `squeue -j {}` lists none, or stop them with `scancel {}`, then run the command again",
+                            *job, *job));
+
+  StudyPlan plan;
+  plan_study(spec, std::nullopt, plan);
+  Study& study = plan.study;
+  if (slurm) {
+    SlurmOptions options = args.slurm;
+    options.max_running = args.jobs;  // --jobs: at most this many tasks at once (the array's %N)
+    submit_study(plan, spec.dir, options, sbatch);
+    return;
+  }
+  write_study_manifest(dir, study);
+
+  const bool stopped = run_cases(spec, plan.self, plan.runs, jobs, quiet, [&] { write_study_manifest(dir, study); });
   write_study_manifest(dir, study);
   write_study_table(dir, study);
 
@@ -434,6 +583,55 @@ void run_study(const StudyArgs& args, const GlobalOptions& global) {
   if (failed > 0) std::exit(1);
 }
 
+/// Replaces case `index` of DIR/study.json with `c` under the study's lock (the other tasks update
+/// theirs meanwhile); with `table`, rewrites study.csv from the manifest as it then is.
+void update_manifest_case(const fs::path& dir, std::size_t index, const StudyCase& c, bool table) {
+  StudyLock lock(dir);
+  Study study = read_study_manifest(dir);
+  if (index >= study.cases.size() || study.cases[index].name != c.name)
+    throw Error(fmt::format("study.json no longer lists case {} as its case {}", c.name, index), (dir / study_manifest_name).string(),
+                "the study was changed while its Slurm job ran; run the `bedmix study` command again", ErrorKind::runtime);
+  study.cases[index] = c;
+  write_study_manifest(dir, study);
+  if (table) write_study_table(dir, study);
+}
+
+/// `bedmix study-task DIR INDEX`: one array task of a Slurm study, its case run by the rules of a
+/// local study (run_cases). Exit 0 done, 1 failed, 130 stopped (scancel, the time limit).
+void run_study_task(const std::string& dir_text, long long index_value, const GlobalOptions& global) {
+  const fs::path dir = fs::absolute(dir_text);
+  const Study on_disk = read_study_manifest(dir);
+  if (index_value < 0 || static_cast<std::size_t>(index_value) >= on_disk.cases.size())
+    throw Error(fmt::format("the study has no case {} (it has {})", index_value, on_disk.cases.size()), dir.string(),
+                "the task index is the case's index in study.json, from 0");
+  const auto index = static_cast<std::size_t>(index_value);
+  StudySpec spec{on_disk.case_file, on_disk.sets, on_disk.vary, dir};
+  StudyPlan plan;
+  try {
+    plan_study(spec, index, plan);
+    if (plan.study.cases[index].name != on_disk.cases[index].name)
+      throw Error(fmt::format("study.json lists case {} as {}, but its case file and --vary give {}", index,
+                              on_disk.cases[index].name, plan.study.cases[index].name),
+                  (dir / study_manifest_name).string(), "run the `bedmix study` command again", ErrorKind::runtime);
+  } catch (const Error& e) {
+    StudyCase failed = on_disk.cases[index];
+    failed.status = "failed";
+    failed.exit_code = e.exit_code();
+    failed.note = e.problem();
+    update_manifest_case(dir, index, failed, true);
+    throw;
+  }
+  std::vector<CaseRun> mine{plan.runs[index]};
+  const StudyCase& c = *mine[0].c;
+  update_manifest_case(dir, index, c, false);
+  const bool stopped = run_cases(spec, plan.self, mine, 1, global.quiet, [&] { update_manifest_case(dir, index, c, false); });
+  update_manifest_case(dir, index, c, true);
+  fmt::print("bedmix study-task: case {} ({} of {}/): {}{}\n", c.name, index, dir.string(), c.status,
+             c.note.empty() ? "" : " (" + c.note + ")");
+  if (stopped || c.status == "interrupted") std::exit(130);
+  if (c.status == "failed") std::exit(1);
+}
+
 }  // namespace
 
 void add_study_command(CLI::App& app, const GlobalOptions& global) {
@@ -445,7 +643,8 @@ void add_study_command(CLI::App& app, const GlobalOptions& global) {
       "folder under --out (named key=value), several at once, then `bedmix mix` on the dumps of DEM/DPM runs.\n"
       "Writes study.json (manifest) and study.csv (varied values, mixing times, time-series means).\n"
       "Resumable: run the same command again; finished cases are skipped, stopped ones continue from their\n"
-      "checkpoint (dem, tfm) or run again (dpm). Ctrl-C stops every case with a checkpoint.");
+      "checkpoint (dem, tfm) or run again (dpm). Ctrl-C stops every case with a checkpoint.\n"
+      "--scheduler slurm submits the cases as a Slurm job array instead (one task per case still to run).");
   cmd->add_option("CASE", args->case_file, "The case file (TOML; docs/case-files.md)")->required();
   cmd->add_option("--vary", args->vary, "A key and its values: --vary gas.pressure=1e5,2e5,4e5 (repeatable: all combinations)")
       ->required()
@@ -453,9 +652,35 @@ void add_study_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--set", args->sets, "Override a key in every case: --set time.end=0.5 (repeatable)")
       ->allow_extra_args(false);
   cmd->add_option("--out", args->out, "Study folder [default: study_<case name>]");
-  cmd->add_option("--jobs", args->jobs, "Cases run at once [default: the number of cores]");
+  cmd->add_option("--jobs", args->jobs, "Cases run at once [default: the number of cores; with --scheduler slurm: no limit]");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress display; only the summary and errors");
-  cmd->callback([args, &global] { run_study(*args, global); });
+  cmd->add_option("--scheduler", args->scheduler,
+                  "Where the cases run: local (this machine) or slurm (a Slurm job array, one task per case; "
+                  "docs/user-guide.md, \"Studies on a cluster\") [default: local]");
+  std::vector<CLI::Option*> slurm_options{
+      cmd->add_option("--partition", args->slurm.partition, "Slurm partition of the array tasks (--scheduler slurm)"),
+      cmd->add_option("--time", args->slurm.time, "Time limit of each array task, HH:MM:SS (--scheduler slurm)"),
+      cmd->add_option("--cpus-per-task", args->slurm.cpus_per_task,
+                      "CPUs of each array task, its OpenMP threads (--scheduler slurm) [default: 1]"),
+      cmd->add_option("--mem", args->slurm.mem, "Memory of each array task, e.g. 4G (--scheduler slurm)"),
+      cmd->add_option("--account", args->slurm.account, "Slurm account charged (--scheduler slurm)"),
+      cmd->add_option("--sbatch-arg", args->slurm.sbatch_args,
+                      "A further sbatch option as one word, e.g. --sbatch-arg=--qos=high (repeatable; --scheduler slurm)")
+          ->allow_extra_args(false)};
+  cmd->callback([args, &global, slurm_options] {
+    for (const CLI::Option* o : slurm_options)
+      if (o->count() > 0) args->slurm_options_given.push_back(o->get_name());
+    run_study(*args, global);
+  });
+
+  // The command each Slurm array task runs (slurm/study.sbatch); not for use by hand, so hidden.
+  auto task_dir = std::make_shared<std::string>();
+  auto task_index = std::make_shared<long long>(-1);
+  CLI::App* task = app.add_subcommand("study-task", "Run one case of a study folder: the task of a Slurm job array");
+  task->group("");  // hidden from `bedmix --help`
+  task->add_option("DIR", *task_dir, "The study folder")->required();
+  task->add_option("INDEX", *task_index, "The case's index in study.json (the array task's index)")->required();
+  task->callback([task_dir, task_index, &global] { run_study_task(*task_dir, *task_index, global); });
 }
 
 }  // namespace bedmix::cli

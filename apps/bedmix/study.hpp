@@ -28,7 +28,7 @@ struct StudyCase {
   std::vector<std::string> values;  ///< one per varied key
   std::string model;                ///< "dem", "dpm" or "tfm"
   bool study_mixes_dumps = false;   ///< sim::ModelEntry::study_mixes_dumps of the model
-  std::string status = "pending";   ///< pending, running, done, interrupted, failed
+  std::string status = "pending";   ///< pending, queued (submitted to Slurm), running, done, interrupted, failed
   int exit_code = 0;                ///< of the last child that ended (failed / interrupted)
   std::string note;                 ///< why it failed, what was done
 };
