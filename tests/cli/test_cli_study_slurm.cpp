@@ -168,6 +168,19 @@ TEST(CliStudySlurm, SubmitsTheUnfinishedCasesAsOneArrayAndEachTaskRunsItsCase) {
   EXPECT_EQ(slurm.calls(), "--parsable " + script.string() + "\n");  // sbatch not called again
   for (const auto& c : manifest(out)["cases"]) EXPECT_EQ(c["status"], "done");
   EXPECT_EQ(bedmix("report " + out.string()).exit_code, 0);
+
+  // A later time.end continues every case from its checkpoint, as in a local study: all four are
+  // submitted, and a task takes its case on to the new end.
+  slurm.sbatch("4243\n");
+  r = bedmix(study + " --set time.end=0.02", slurm.env());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("submitted 4 of 4 cases"), std::string::npos) << r.output;
+  EXPECT_EQ(manifest(out)["cases"][0]["note"], "Slurm job 4243_0; continues from its checkpoint to time.end = 0.02 s");
+  r = test::run_capturing(BEDMIX_BINARY, "study-task " + out.string() + " 0", slurm.env());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("resumed"), std::string::npos) << r.output;
+  EXPECT_NE(slurp(out / "particles.density=900" / "case.toml").find("end = 0.02"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "particles.density=900" / "dump" / "particles_000010.lammpstrj"));
 }
 
 }  // namespace
