@@ -626,7 +626,7 @@ void run_study_task(const std::string& dir_text, long long index_value, const Gl
   update_manifest_case(dir, index, c, false);
   const bool stopped = run_cases(spec, plan.self, mine, 1, global.quiet, [&] { update_manifest_case(dir, index, c, false); });
   update_manifest_case(dir, index, c, true);
-  fmt::print("bedmix study-task: case {} ({} of {}/): {}{}\n", c.name, index, dir.string(), c.status,
+  fmt::print("bedmix study-task: case {} (index {} of the study in {}/): {}{}\n", c.name, index, dir.string(), c.status,
              c.note.empty() ? "" : " (" + c.note + ")");
   if (stopped || c.status == "interrupted") std::exit(130);
   if (c.status == "failed") std::exit(1);

@@ -96,7 +96,8 @@ TEST(CliStudySlurm, AnSbatchFailureIsReportedWithItsMessage) {
   EXPECT_NE(r.output.find("sbatch failed (exit 1): sbatch: error: invalid partition specified: nosuch"), std::string::npos) << r.output;
   // The folder is written as a local study would write it; nothing is queued.
   ASSERT_TRUE(fs::exists(dir / "s" / "study.json"));
-  for (const auto& c : manifest(dir / "s")["cases"]) EXPECT_EQ(c["status"], "pending");
+  const auto m = manifest(dir / "s");  // a named value: a range-for over a temporary's member would dangle
+  for (const auto& c : m["cases"]) EXPECT_EQ(c["status"], "pending");
   EXPECT_FALSE(fs::exists(dir / "s" / "slurm" / "jobs.txt"));
 }
 
@@ -151,7 +152,7 @@ TEST(CliStudySlurm, SubmitsTheUnfinishedCasesAsOneArrayAndEachTaskRunsItsCase) {
   // Each array task: `bedmix study-task DIR INDEX`, as the script runs it.
   r = test::run_capturing(BEDMIX_BINARY, "study-task " + out.string() + " 1", slurm.env());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("case particles.density=950 (1 of"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("case particles.density=950 (index 1 of the study in"), std::string::npos) << r.output;
   m = manifest(out);
   EXPECT_EQ(m["cases"][1]["status"], "done");
   EXPECT_EQ(m["cases"][3]["status"], "queued");  // another task's case: untouched
@@ -166,7 +167,8 @@ TEST(CliStudySlurm, SubmitsTheUnfinishedCasesAsOneArrayAndEachTaskRunsItsCase) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("all 4 cases in " + out.string() + "/ are finished; nothing submitted"), std::string::npos) << r.output;
   EXPECT_EQ(slurm.calls(), "--parsable " + script.string() + "\n");  // sbatch not called again
-  for (const auto& c : manifest(out)["cases"]) EXPECT_EQ(c["status"], "done");
+  m = manifest(out);
+  for (const auto& c : m["cases"]) EXPECT_EQ(c["status"], "done");
   EXPECT_EQ(bedmix("report " + out.string()).exit_code, 0);
 
   // A later time.end continues every case from its checkpoint, as in a local study: all four are
