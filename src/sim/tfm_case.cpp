@@ -103,6 +103,10 @@ tfm::TfmCase read_tfm_case(const config::Table& root) {
   s.linear_solver = lookup(tfm::tfm_linear_solvers, numerics.string("linear_solver", "auto"),
                            "pressure and granular temperature solver", numerics.where("linear_solver"));
   s.linear_tolerance = numerics.number("linear_tolerance", 1e-10, Range::open(0.0, 1.0));
+  if (!tfm::linear_solver_available(s.linear_solver))
+    throw Error("the two-fluid linear solver \"multigrid\" needs hypre, which this build of bedmix does not have",
+                numerics.where("linear_solver"),
+                "choose \"iterative\" or \"auto\", or install libhypre-dev and libopenmpi-dev (bash scripts/setup.sh) and build again");
   s.fraction_scheme = lookup(tfm::fraction_schemes, numerics.string("fraction_scheme", "upwind"), "volume fraction scheme",
                              numerics.where("fraction_scheme"));
   s.convection_scheme = lookup(tfm::fraction_schemes, numerics.string("convection_scheme", "upwind"),

@@ -15,6 +15,7 @@
 #include "fluid/linear/banded_cholesky.hpp"
 #include "fluid/linear/banded_lu.hpp"
 #include "fluid/linear/sparse_solvers.hpp"
+#include "fluid/linear/struct_multigrid.hpp"
 #include "tfm/distributor.hpp"
 
 namespace bedmix::tfm {
@@ -117,9 +118,14 @@ void TwoFluidSettings::validate(std::string_view where) const {
     fail("Johnson-Jackson wall restitution must be in [0, 1]", "walls.restitution");
   if (threads < 1) fail("threads must be >= 1", "numerics.threads");
   if (!(linear_tolerance > 0.0 && linear_tolerance < 1.0)) fail("linear_tolerance must be in (0, 1)", "numerics.linear_tolerance");
+  if (!linear_solver_available(linear_solver)) fail("linear solver multigrid needs hypre, not in this build", "numerics.linear_solver");
   if (distributor_slip && *distributor_slip == WallSlip::johnson_jackson)
     fail("the distributor's solids condition must be no_slip or free_slip", "walls.distributor_slip");
   contract([&] { tfm::validate(distributor, at); });
+}
+
+bool linear_solver_available(TfmLinearSolver solver) {
+  return solver != TfmLinearSolver::multigrid || fluid::linear::StructMultigrid::available();
 }
 
 struct TwoFluidSolver::Impl {
@@ -155,6 +161,10 @@ struct TwoFluidSolver::Impl {
   // band (fluid/linear/), assembled in place, or sparse matrices of the fraction equation's pattern
   // (below) with iterative solvers.
   bool banded = true;
+  bool multigrid = false;  // the pressure by CG + PFMG (the iterative path otherwise)
+  std::unique_ptr<fluid::linear::StructMultigrid> pressure_multigrid;
+  Eigen::VectorXd multigrid_diagonal;
+  std::array<std::vector<double>, 3> multigrid_lower;  // [axis][cell]: coupling to the cell below
   fluid::linear::BandedCholesky pressure_matrix;  // symmetric positive definite (the gas solver's band Cholesky)
   fluid::linear::BandedLU temperature_matrix;  // not symmetric: LU
   std::vector<double> band_rhs, band_solution;
@@ -204,6 +214,8 @@ struct TwoFluidSolver::Impl {
     for (int a : axes) band = std::max(band, a == 0 ? std::size_t{1} : a == 1 ? static_cast<std::size_t>(n[0]) : static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]));
     banded = s.linear_solver == TfmLinearSolver::banded ||
              (s.linear_solver == TfmLinearSolver::automatic && band <= max_band_for_direct);
+    multigrid = !banded && (s.linear_solver == TfmLinearSolver::multigrid ||
+                            (s.linear_solver == TfmLinearSolver::automatic && fluid::linear::StructMultigrid::available()));
     band_rhs.assign(ncell, 0.0);
     band_solution.assign(ncell, 0.0);
     inlet_factor.assign(static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]), 1.0);
@@ -222,6 +234,14 @@ struct TwoFluidSolver::Impl {
       sparse_solution.setZero(N);
       pressure_iterative.set_tolerance(s.linear_tolerance);
       pressure_iterative.set_max_iterations(static_cast<int>(std::min<std::size_t>(ncell, 5000)));
+      if (multigrid) {
+        // no periodic axes in the two-fluid model (walls, distributor and outlet)
+        pressure_multigrid = std::make_unique<fluid::linear::StructMultigrid>(
+            grid.is_active(1) ? 3 : 2, n, std::array<bool, 3>{false, false, false}, fluid::linear::StructMultigrid::Cycle::pfmg,
+            s.linear_tolerance, 500);
+        multigrid_diagonal.setZero(N);
+        for (int a : axes) multigrid_lower[static_cast<std::size_t>(a)].assign(ncell, 0.0);
+      }
       temperature_iterative.set_tolerance(s.linear_tolerance);
       temperature_iterative.set_max_iterations(500);
     }
@@ -707,6 +727,9 @@ struct TwoFluidSolver::Impl {
     double* values = nullptr;
     if (banded) {
       pressure_matrix.clear();
+    } else if (multigrid) {
+      multigrid_diagonal.setZero();
+      for (int a : axes) std::fill(multigrid_lower[static_cast<std::size_t>(a)].begin(), multigrid_lower[static_cast<std::size_t>(a)].end(), 0.0);
     } else {
       values = pressure_sparse.valuePtr();
       std::fill(values, values + pressure_sparse.nonZeros(), 0.0);
@@ -739,6 +762,7 @@ struct TwoFluidSolver::Impl {
         if (outlet_face(a, f)) {
           const std::size_t p = cell(l);
           if (banded) pressure_matrix.add_lower(p, p, K);
+          else if (multigrid) multigrid_diagonal[static_cast<Eigen::Index>(p)] += K;
           else values[diag_slot[p]] += K;
           rhs[p] -= flux_hat;  // outward from l; p_out = 0
           return;
@@ -748,6 +772,10 @@ struct TwoFluidSolver::Impl {
           pressure_matrix.add_lower(pl, pl, K);
           pressure_matrix.add_lower(pr, pr, K);
           pressure_matrix.add_lower(std::max(pl, pr), std::min(pl, pr), -K);
+        } else if (multigrid) {
+          multigrid_diagonal[static_cast<Eigen::Index>(pl)] += K;
+          multigrid_diagonal[static_cast<Eigen::Index>(pr)] += K;
+          multigrid_lower[sa][pr] = K;  // pr is pl's neighbour above along a
         } else {
           const auto& slot = face_slot[sa][fi];  // (l,l), (r,r), (l,r), (r,l)
           values[slot[0]] += K;
@@ -764,6 +792,14 @@ struct TwoFluidSolver::Impl {
       // about half the operations of the band LU (bench/results/tfm.md)
       if (!pressure_matrix.factorize()) throw StepFailure{"pressure equation (factorisation failed)", "the whole grid", 0.0};
       pressure_matrix.solve(band_rhs, st.pressure);
+    } else if (multigrid) {
+      pressure_multigrid->set_matrix(multigrid_diagonal, multigrid_lower);
+      const auto report = pressure_multigrid->solve(sparse_rhs, sparse_solution);
+      if (!report.success)
+        throw StepFailure{fmt::format("pressure equation (CG + PFMG stopped after {} iterations at relative residual {:.3g})",
+                                      report.iterations, report.relative_residual),
+                          "the whole grid", report.relative_residual};
+      for (std::size_t i = 0; i < ncell; ++i) st.pressure[i] = sparse_solution[static_cast<Eigen::Index>(i)];
     } else {
       // CG from the last pressure (of the previous step or outer iteration): a step changes it little
       for (std::size_t i = 0; i < ncell; ++i) sparse_guess[static_cast<Eigen::Index>(i)] = st.pressure[i];
@@ -1318,7 +1354,7 @@ double TwoFluidSolver::solids_volume(const TwoFluidState& state) const {
 }
 
 TfmLinearSolver TwoFluidSolver::linear_solver() const {
-  return impl_->banded ? TfmLinearSolver::banded : TfmLinearSolver::iterative;
+  return impl_->banded ? TfmLinearSolver::banded : impl_->multigrid ? TfmLinearSolver::multigrid : TfmLinearSolver::iterative;
 }
 
 double TwoFluidSolver::pressure_drop(const TwoFluidState& state) const {

@@ -146,14 +146,21 @@ double convection_correction(ConvectionScheme scheme, const std::array<double, 4
 /// (eq. 11, not symmetric) are solved each step. The band factorisations are exact and, on the
 /// paper's 2D grids (half-bandwidth n_x), the fastest; their work grows as cells x bandwidth^2 and
 /// their storage as cells x bandwidth, so a 3D grid (bandwidth n_x n_y) needs iterative solvers.
-enum class TfmLinearSolver { automatic, banded, iterative };
-inline constexpr std::array<Named<TfmLinearSolver>, 3> tfm_linear_solvers{{
-    {"auto", TfmLinearSolver::automatic},  // banded for a half-bandwidth <= max_band_for_direct, else iterative
+enum class TfmLinearSolver { automatic, banded, iterative, multigrid };
+inline constexpr std::array<Named<TfmLinearSolver>, 4> tfm_linear_solvers{{
+    // banded for a half-bandwidth <= max_band_for_direct; beyond it multigrid if the build has
+    // hypre, else iterative
+    {"auto", TfmLinearSolver::automatic},
     {"banded", TfmLinearSolver::banded},   // band Cholesky (pressure) and band LU (Theta), fluid/linear/
     // CG with an incomplete Cholesky factor (pressure) and BiCGSTAB with the diagonal preconditioner
     // (Theta), both from the previous step's field, to linear_tolerance; a sparse LU if BiCGSTAB fails
     {"iterative", TfmLinearSolver::iterative},
+    // the pressure by CG preconditioned by hypre's PFMG multigrid (fluid/linear/struct_multigrid.hpp,
+    // the gas solver's pfmg: a cost per cell flat in the grid size), Theta as `iterative`
+    {"multigrid", TfmLinearSolver::multigrid},
 }};
+/// Whether this build can run `solver` (multigrid needs hypre).
+bool linear_solver_available(TfmLinearSolver solver);
 /// `auto` keeps the band solvers up to this half-bandwidth (index stride of the outermost active
 /// axis): every 2D grid of the paper's kind (n_x <= 128) and small 3D ones.
 inline constexpr std::size_t max_band_for_direct = 128;
@@ -279,8 +286,8 @@ class TwoFluidSolver {
 
   const fluid::Grid& grid() const;
   const TwoFluidSettings& settings() const;
-  /// The solvers of the pressure and Theta equations in use: banded or iterative (`auto` resolved
-  /// by the grid's half-bandwidth).
+  /// The solvers of the pressure and Theta equations in use: banded, iterative or multigrid (`auto`
+  /// resolved by the grid's half-bandwidth and the build).
   TfmLinearSolver linear_solver() const;
 
   // --- diagnostics ---

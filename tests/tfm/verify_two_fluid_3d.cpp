@@ -68,11 +68,11 @@ TEST(TwoFluid3D, PackedBedBelowMinimumFluidizationFollowsErgunWithEitherSolver) 
   }
 }
 
-// A bubbling 3D bed (above u_mf, a randomly packed start) with both solvers for a few hundred
-// steps: the iterative solvers at a relative residual of 1e-12 reproduce the band factors' fields
-// closely (the difference is the solvers' tolerance, amplified by the flow's sensitivity over the
-// run), and both conserve the solids.
-void expect_solvers_agree(const fluid::Grid& grid, double until) {
+// A bubbling 3D bed (above u_mf, a randomly packed start) with the band factors and `other` for a
+// few hundred steps: the iterative solvers at a relative residual of 1e-12 reproduce the band
+// factors' fields closely (the difference is the solvers' tolerance, amplified by the flow's
+// sensitivity over the run), and both conserve the solids.
+void expect_solvers_agree(const fluid::Grid& grid, double until, TfmLinearSolver other = TfmLinearSolver::iterative) {
   TwoFluidSettings s;
   s.gas_density = fluid::ideal_gas_density(2e5, 293.15);
   const fluid::GasProperties gas{s.gas_density, s.gas_viscosity};
@@ -82,7 +82,7 @@ void expect_solvers_agree(const fluid::Grid& grid, double until) {
   std::array<double, 2> drop{};
   double v0 = 0.0;
   for (int k = 0; k < 2; ++k) {
-    s.linear_solver = k == 0 ? TfmLinearSolver::banded : TfmLinearSolver::iterative;
+    s.linear_solver = k == 0 ? TfmLinearSolver::banded : other;
     TwoFluidSolver solver(grid, s);
     end[k] = solver.initial_bed(0.012, 0.58, 0.0, 1e-4, 0.02, 3);
     v0 = solver.solids_volume(end[k]);
@@ -113,8 +113,15 @@ TEST(TwoFluid3D, IterativeSolversReproduceTheBandFactorsIn2D) {
   expect_solvers_agree(fluid::Grid::planar(Box{{0.0, 0.0, 0.0}, {0.02, 1e-3, 0.04}}, 16, 32), 0.01);
 }
 
-// auto keeps the band factors on the paper's 2D grids (half-bandwidth n_x) and takes the
-// iterative solvers on the 3D paper bed (n_x n_y = 400); banded and iterative are taken as named.
+TEST(TwoFluid3D, MultigridPressureReproducesTheBandFactors) {
+  if (!linear_solver_available(TfmLinearSolver::multigrid)) GTEST_SKIP() << "this build has no hypre (libhypre-dev)";
+  expect_solvers_agree(fluid::Grid::box(Box{{0.0, 0.0, 0.0}, {0.01, 0.01, 0.04}}, 6, 6, 24), 0.01, TfmLinearSolver::multigrid);
+  expect_solvers_agree(fluid::Grid::planar(Box{{0.0, 0.0, 0.0}, {0.02, 1e-3, 0.04}}, 16, 32), 0.01, TfmLinearSolver::multigrid);
+}
+
+// auto keeps the band factors on the paper's 2D grids (half-bandwidth n_x) and takes the multigrid
+// (with hypre) or the iterative solvers on the 3D paper bed (n_x n_y = 400); the others are taken
+// as named.
 TEST(TwoFluid3D, AutomaticChoiceFollowsTheBandwidth) {
   TwoFluidSettings s;
   const auto planar = fluid::Grid::planar(Box{{0.0, 0.0, 0.0}, {0.025, 1e-3, 0.15}}, 20, 120);
@@ -122,7 +129,9 @@ TEST(TwoFluid3D, AutomaticChoiceFollowsTheBandwidth) {
   const auto box = fluid::Grid::box(Box{{0.0, 0.0, 0.0}, {0.025, 0.025, 0.15}}, 20, 20, 120);
   EXPECT_EQ(TwoFluidSolver(planar, s).linear_solver(), TfmLinearSolver::banded);
   EXPECT_EQ(TwoFluidSolver(wide, s).linear_solver(), TfmLinearSolver::banded);
-  EXPECT_EQ(TwoFluidSolver(box, s).linear_solver(), TfmLinearSolver::iterative);
+  EXPECT_EQ(TwoFluidSolver(box, s).linear_solver(), linear_solver_available(TfmLinearSolver::multigrid)
+                                                        ? TfmLinearSolver::multigrid
+                                                        : TfmLinearSolver::iterative);
   s.linear_solver = TfmLinearSolver::iterative;
   EXPECT_EQ(TwoFluidSolver(planar, s).linear_solver(), TfmLinearSolver::iterative);
   s.linear_solver = TfmLinearSolver::banded;
